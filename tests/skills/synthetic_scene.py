@@ -160,7 +160,8 @@ def _hit_block(o, d, blk: Block):
 
 
 def render(intrinsics: CameraIntrinsics, T_world_camera: np.ndarray, shapes: list, table: Table | None = None,
-           light_direction=(0.3, 0.2, 1.0), ambient: float = 0.35, depth_noise: float = 0.0,
+           light_direction=(0.3, 0.2, 1.0), ambient: float = 0.35, light_color=(1.0, 1.0, 1.0),
+           depth_noise: float = 0.0,
            color_noise: float = 0.0, rng: np.random.Generator | int | None = 0):
     """Render (bgr uint8 (H, W, 3), depth float32 metres (H, W), labels int (H, W)) of the scene.
 
@@ -192,7 +193,7 @@ def render(intrinsics: CameraIntrinsics, T_world_camera: np.ndarray, shapes: lis
     light = np.asarray(light_direction, dtype=float)
     light /= np.linalg.norm(light)
     shade = ambient + (1 - ambient) * np.clip(n @ light, 0.0, 1.0)
-    rgb = colors * shade[..., None]
+    rgb = colors * shade[..., None] * np.asarray(light_color, dtype=float)
     if color_noise > 0:
         rgb = rgb + rng.normal(0.0, color_noise, rgb.shape)
     bgr = (np.clip(rgb, 0, 1)[..., ::-1] * 255).round().astype(np.uint8)
