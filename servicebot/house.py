@@ -11,13 +11,14 @@ This module imports no simulator: skills and the CLI may use it freely.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from servicebot.datafile import Section
 from servicebot.errors import UserError, unknown_name
+from servicebot.skills.gridmap import GridMap, rasterize_boxes
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 DEFAULT_HOUSE = ASSETS / "house.yaml"
@@ -248,6 +249,9 @@ def load_house(path: str | Path = DEFAULT_HOUSE) -> House:
     wall_height = top.number("wall_height", 2.0, minimum=0.5)
     thickness = top.number("wall_thickness", 0.1, minimum=0.02, maximum=0.5)
     catalog_file = path.parent / top.string("catalog", "objects.yaml")
+    if not catalog_file.is_file():
+        raise top.error(f"object catalog {catalog_file} not found; set 'catalog' to its path relative to the "
+                        "house file (the project's is assets/objects.yaml)", "catalog")
     catalog = load_catalog(catalog_file)
 
     walls: list[Box] = []
@@ -360,33 +364,48 @@ def load_house(path: str | Path = DEFAULT_HOUSE) -> House:
     return house
 
 
+def _xy(point) -> str:
+    return f"({point[0]:.2f}, {point[1]:.2f})"
+
+
 def _check_geometry(house: House, object_where: dict[str, str], location_where: dict[str, str]) -> None:
-    """Objects on their place and clear of walls; locations inside the house and clear of obstacles."""
+    """Objects on their place and clear of walls; locations inside the house and clear of the walls and
+    furniture of the house file (scenario obstacles are checked by the scenario)."""
     for obj in house.objects:
         place = house.places[obj.place]
         xy = np.array(obj.position[:2])
         r = max(obj.type.size[:2]) / 2
         if any(wall.contains(xy, r) for wall in house.walls):
-            raise UserError(f"{object_where[obj.name]}: object '{obj.name}' at {tuple(xy)} is inside a wall; "
+            raise UserError(f"{object_where[obj.name]}: object '{obj.name}' at {_xy(xy)} is inside a wall; "
                             f"move it onto the '{obj.place}' surface")
         if not place.area.contains(xy):
-            raise UserError(f"{object_where[obj.name]}: object '{obj.name}' at {tuple(xy)} is not on the usable "
+            raise UserError(f"{object_where[obj.name]}: object '{obj.name}' at {_xy(xy)} is not on the usable "
                             f"area of '{obj.place}' (centre {place.area.center}, size {place.area.size[:2]})")
     for name, loc in house.locations.items():
         xy = np.array(loc.pose[:2])
         inside = 0 < xy[0] < house.size[0] and 0 < xy[1] < house.size[1]
         if not inside:
-            raise UserError(f"{location_where[name]}: location '{name}' at {tuple(xy)} is outside the house "
+            raise UserError(f"{location_where[name]}: location '{name}' at {_xy(xy)} is outside the house "
                             f"(0..{house.size[0]} x 0..{house.size[1]} m)")
         for f in house.furniture:
-            if f.box.contains(xy, ROBOT_HALF_WIDTH):
-                raise UserError(f"{location_where[name]}: location '{name}' at {tuple(xy)} is inside or against "
+            if not f.movable and f.box.contains(xy, ROBOT_HALF_WIDTH):
+                raise UserError(f"{location_where[name]}: location '{name}' at {_xy(xy)} is inside or against "
                                 f"'{f.name}'; the robot needs {ROBOT_HALF_WIDTH} m clearance")
         if any(w.contains(xy, ROBOT_HALF_WIDTH) for w in house.walls):
-            raise UserError(f"{location_where[name]}: location '{name}' at {tuple(xy)} is inside or against a "
+            raise UserError(f"{location_where[name]}: location '{name}' at {_xy(xy)} is inside or against a "
                             f"wall; move it {ROBOT_HALF_WIDTH} m clear")
 
 
-def with_changes(house: House, **changes) -> House:
-    """A copy of the house with some fields replaced (scenarios use this; the house stays immutable)."""
-    return replace(house, **changes)
+MAP_MARGIN = 0.5  # metres of unknown border around the house on the map
+
+
+def occupancy_map(house: House, resolution: float = 0.05, include_movable: bool = False) -> GridMap:
+    """The house's occupancy grid: walls and furniture occupied, the inside free, outside unknown.
+
+    Scenario extras (``movable`` furniture, e.g. a box in a corridor) are left out by default: the robot's
+    map does not know them.
+    """
+    obstacles = house.all_obstacles() if include_movable else house.static_obstacles()
+    extent = (-MAP_MARGIN, -MAP_MARGIN, house.size[0] + MAP_MARGIN, house.size[1] + MAP_MARGIN)
+    outline = Box((house.size[0] / 2, house.size[1] / 2), (house.size[0], house.size[1], 0.0))
+    return rasterize_boxes(obstacles, extent, resolution, known_area=outline)

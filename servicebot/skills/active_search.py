@@ -67,8 +67,11 @@ def surface_tilts(camera_height: float, surface_height: float, near: float, far:
 
 def pan_sweep(horizontal_fov: float, pan_limits: tuple[float, float] = (-1.0, 1.0),
               overlap: float = 0.15) -> list[float]:
-    """Pans from the centre outwards, one field of view (minus the overlap) apart, within ``pan_limits``;
-    the outermost views are placed at the limits when the spacing does not land on them."""
+    """Pans from the centre outwards, one field of view (minus the overlap) apart, within ``pan_limits``.
+
+    Where the next pan would pass a limit, a view at the limit is added only if it is more than a quarter
+    step from the previous one (otherwise it would show almost nothing new).
+    """
     step = horizontal_fov * (1 - overlap)
     low, high = pan_limits
     if low > high:

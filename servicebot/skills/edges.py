@@ -3,7 +3,7 @@
 * **Convolution** slides a kernel over the image: ``out(v, u) = sum_ij k(i, j) in(v - i, u - j)``; the kernel is
   flipped (correlation is the unflipped version, what ``cv2.filter2D`` computes). Written here in numpy to
   show the operation; OpenCV does the same much faster.
-* **Sobel**: convolution with ``[[-1, 0, 1], [-2, 0, 2], [-1, 0, 1]]`` (x) and its transpose (y), a derivative
+* **Sobel**: correlation with ``[[-1, 0, 1], [-2, 0, 2], [-1, 0, 1]]`` (x) and its transpose (y), a derivative
   across one direction smoothed along the other. Magnitude ``sqrt(gx^2 + gy^2)``, direction ``atan2(gy, gx)``.
 * **Canny**: Gaussian smoothing, Sobel gradient, non-maximum suppression (keep a pixel only when its gradient
   magnitude is a maximum across the edge), then double threshold with hysteresis (strong pixels above
@@ -23,7 +23,9 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-SOBEL_X = np.array([[-1.0, 0.0, 1.0], [-2.0, 0.0, 2.0], [-1.0, 0.0, 1.0]])
+# Convolution kernels (convolution flips them, so the +1 column ends up on the right): gx > 0 where the
+# image gets brighter to the right, gy > 0 where it gets brighter downwards, like cv2.Sobel.
+SOBEL_X = np.array([[1.0, 0.0, -1.0], [2.0, 0.0, -2.0], [1.0, 0.0, -1.0]])
 SOBEL_Y = SOBEL_X.T
 
 

@@ -1,0 +1,426 @@
+"""Listening: 16 kHz mono speech -> text, with named backends behind one small interface.
+
+Backends
+--------
+* ``pocketsphinx`` (the default): CMU's continuous HMM decoder with its bundled en-us acoustic model and
+  dictionary, so nothing is downloaded. It decodes against the JSGF grammar generated from the house
+  (:mod:`servicebot.hri.grammar`); ``free=True`` uses the bundled n-gram language model instead (much
+  less accurate on synthesized speech, but it hears anything).
+* ``vosk``: Kaldi models; give a model folder with ``--vosk-model DIR`` or ``SERVICEBOT_VOSK_MODEL``.
+  English models (e.g. vosk-model-small-en-us-0.15, 40 MB) are published on the vosk site
+  (alphacephei.com/vosk/models): download, unzip, pass the folder. It decodes against the grammar as a
+  phrase list (words outside the model's vocabulary are dropped, with a warning naming them).
+
+Why pocketsphinx needed tuning (measured in ``bench/hri.py``)
+-----------------------------------------------------------
+With its default settings and a plain JSGF grammar, pocketsphinx often returned only the beginning of a
+command ("bring the drink to the living" for "... living room"): a *partial* hypothesis that never
+reached the grammar's final state. Two things cause it. espeak-ng writes exact digital silence, whose
+log energy is -inf-like and disturbs the feature normalisation, and the silence "filler" word that the
+grammar search may insert anywhere is cheap (``silprob`` 0.005), so the search explains the last word
+as silence. The remedy here, each part measured:
+
+1. ``dither``: add +-1 LSB of (seeded, so repeatable) noise to the samples, as a microphone would have.
+2. ``silprob`` 1e-10: silence may still be inserted, but no longer wins over a real word.
+3. Grammar rescoring: if the best hypothesis is still not a complete sentence of the language, the
+   sentences within two words of it (edit distance) are force-aligned to the audio and the one with the
+   best acoustic score is taken. So the answer is always a sentence the robot understands, or nothing.
+
+Microphone
+----------
+:func:`listen_microphone` reads 16 kHz from sounddevice (Debian libportaudio2), cuts the stream into
+utterances with pocketsphinx's voice-activity endpointer (:func:`segment_utterances`), and drops all audio
+while a :class:`ListeningGate` is closed - the speaker closes it while the robot talks, so the robot
+does not listen to itself.
+"""
+from __future__ import annotations
+
+import json
+import os
+import struct
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Iterator, Protocol
+
+import numpy as np
+
+from servicebot.errors import UserError
+from servicebot.hri.audio import TARGET_RATE, load_speech
+from servicebot.hri.commands import CommandLanguage, Intent
+from servicebot.hri.grammar import (command_jsgf, command_phrases, confirmation_jsgf,
+                                    missing_pronunciations, vosk_grammar)
+
+BACKENDS = ("pocketsphinx", "vosk")
+VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
+
+#: The decoder settings that fix the cut-off last words (see the module docstring).
+POCKETSPHINX_TUNED = {"dither": True, "seed": 1, "silprob": 1e-10}
+#: How far (in words) a rescoring candidate may be from the first-pass hypothesis.
+RESCORE_MAX_EDITS = 2
+RESCORE_MAX_CANDIDATES = 16
+
+
+@dataclass
+class Recognition:
+    """What was heard: the text (may be ""), its intent (None = not understood) and decode time."""
+
+    text: str
+    intent: Intent | None
+    seconds: float = 0.0
+    rescored: bool = False
+
+
+class Recognizer(Protocol):
+    """16 kHz mono int16 samples -> text. Every backend has a ``name`` and ``recognize``."""
+
+    name: str
+
+    def recognize(self, samples: np.ndarray, grammar: str = "command") -> str: ...
+
+
+def word_edit_distance(a: list[str], b: list[str]) -> int:
+    """Levenshtein distance between two word sequences."""
+    previous = list(range(len(b) + 1))
+    for i, word_a in enumerate(a, 1):
+        current = [i]
+        for j, word_b in enumerate(b, 1):
+            current.append(min(previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (word_a != word_b)))
+        previous = current
+    return previous[-1]
+
+
+class PocketsphinxRecognizer:
+    """pocketsphinx with its bundled en-us model, restricted to the command grammar (or free decoding).
+
+    ``tuned=False`` and ``rescore=False`` give the plain decoder, kept as the benchmark's baseline.
+    """
+
+    name = "pocketsphinx"
+
+    def __init__(self, language: CommandLanguage, free: bool = False, tuned: bool = True,
+                 rescore: bool = True, **config):
+        try:
+            from pocketsphinx import Config, Decoder
+        except ImportError as error:  # pragma: no cover - the package is a dependency
+            raise UserError(f"pocketsphinx is not installed ({error}); run bin/servicebot to set up") from None
+        settings = {"loglevel": "FATAL", **(POCKETSPHINX_TUNED if tuned else {}), **config}
+        decoder_config = Config()
+        for key, value in settings.items():
+            decoder_config[key] = value
+        self.decoder = Decoder(decoder_config)
+        self.language = language
+        self.free = free
+        self.rescore = rescore and not free
+        self.added_words = missing_pronunciations(language.words(),
+                                                  lambda w: self.decoder.lookup_word(w) is not None)
+        for word, phones in self.added_words.items():
+            self.decoder.add_word(word, phones, True)
+        self.decoder.add_jsgf_string("command", command_jsgf(language))
+        self.decoder.add_jsgf_string("confirmation", confirmation_jsgf())
+        # Every sentence of the grammar (optional words said or not): the rescoring candidates.
+        self._sentences = {p: p.split() for p in command_phrases(language) if p != "[unk]"}
+
+    def _decode(self, samples: np.ndarray, search: str | None) -> tuple[str, float | None]:
+        if search is None:
+            self.decoder.activate_search()  # the default search: the bundled n-gram model
+        else:
+            self.decoder.activate_search(search)
+        self.decoder.start_utt()
+        self.decoder.process_raw(np.ascontiguousarray(samples, dtype=np.int16).tobytes(), False, True)
+        self.decoder.end_utt()
+        hyp = self.decoder.hyp()
+        return (hyp.hypstr, hyp.score) if hyp is not None else ("", None)
+
+    def _align_score(self, samples: np.ndarray, text: str) -> float | None:
+        self.decoder.set_align_text(text)
+        self.decoder.start_utt()
+        self.decoder.process_raw(np.ascontiguousarray(samples, dtype=np.int16).tobytes(), False, True)
+        self.decoder.end_utt()
+        hyp = self.decoder.hyp()
+        return hyp.score if hyp is not None and hyp.hypstr else None
+
+    def rescore_candidates(self, hypothesis: str) -> list[str]:
+        """Grammar sentences within RESCORE_MAX_EDITS words of ``hypothesis``, closest first."""
+        words = hypothesis.split()
+        scored = sorted((word_edit_distance(words, sentence_words), sentence)
+                        for sentence, sentence_words in self._sentences.items())
+        return [s for d, s in scored if d <= RESCORE_MAX_EDITS][:RESCORE_MAX_CANDIDATES]
+
+    def recognize_detailed(self, samples: np.ndarray, grammar: str = "command") -> tuple[str, bool]:
+        """The text and whether grammar rescoring replaced the first-pass hypothesis."""
+        if samples.size == 0:
+            return "", False
+        text, _ = self._decode(samples, None if self.free else grammar)
+        if not self.rescore or grammar != "command" or self.language.parse(text) is not None:
+            return text, False
+        best, best_score = text, None
+        for candidate in self.rescore_candidates(text):
+            score = self._align_score(samples, candidate)
+            if score is not None and (best_score is None or score > best_score):
+                best, best_score = candidate, score
+        return best, best_score is not None
+
+    def recognize(self, samples: np.ndarray, grammar: str = "command") -> str:
+        return self.recognize_detailed(samples, grammar)[0]
+
+
+# --- vosk ------------------------------------------------------------------------------------------
+
+def resolve_vosk_model(model_dir: str | Path | None) -> Path:
+    """The model folder from the argument or SERVICEBOT_VOSK_MODEL, checked, or one clear UserError."""
+    given = model_dir if model_dir else os.environ.get(VOSK_MODEL_ENV)
+    how = ("download a model (e.g. vosk-model-small-en-us-0.15 from alphacephei.com/vosk/models), "
+           f"unzip it and pass the folder with --vosk-model DIR or {VOSK_MODEL_ENV}=DIR")
+    if not given:
+        raise UserError(f"the vosk backend needs a model folder; {how}")
+    path = Path(given).expanduser()
+    if not path.is_dir():
+        raise UserError(f"vosk model folder {path} does not exist; {how}")
+    if not (path / "am" / "final.mdl").is_file() and not (path / "final.mdl").is_file():
+        raise UserError(f"{path} is not a vosk model folder (no am/final.mdl); {how}")
+    return path
+
+
+def vosk_vocabulary(model_dir: Path) -> set[str] | None:
+    """The words a vosk model can recognize, from graph/words.txt or the symbol table inside Gr.fst.
+
+    A grammar word outside it is silently useless, so callers warn about such words. None when the
+    model keeps its vocabulary in neither place (then nothing is checked).
+    """
+    words_txt = model_dir / "graph" / "words.txt"
+    if words_txt.is_file():
+        return {line.split()[0] for line in words_txt.read_text(encoding="utf-8").splitlines() if line.strip()}
+    gr_fst = model_dir / "graph" / "Gr.fst"
+    if not gr_fst.is_file():
+        return None
+    try:
+        return _fst_output_symbols(gr_fst)
+    except (struct.error, ValueError, UnicodeDecodeError):
+        return None
+
+
+def _fst_output_symbols(path: Path) -> set[str]:
+    """Read the output symbol table of an OpenFst binary file (header, then input/output tables)."""
+    fst_magic, symbols_magic = 2125659606, 2125658996
+    has_input, has_output = 1, 2
+    with open(path, "rb") as f:
+        def int32() -> int:
+            return struct.unpack("<i", f.read(4))[0]
+
+        def int64() -> int:
+            return struct.unpack("<q", f.read(8))[0]
+
+        def string() -> str:
+            return f.read(int32()).decode("utf-8")
+
+        def table() -> set[str]:
+            if int32() != symbols_magic:
+                raise ValueError("not a symbol table")
+            string()  # name
+            int64()  # available key
+            words = set()
+            for _ in range(int64()):
+                words.add(string())
+                int64()
+            return words
+
+        if int32() != fst_magic:
+            raise ValueError("not an OpenFst file")
+        string(), string()  # fst type, arc type
+        int32()  # version
+        flags = int32()
+        for _ in range(4):  # properties, start, number of states, number of arcs
+            int64()
+        input_symbols = table() if flags & has_input else None
+        return table() if flags & has_output else (input_symbols or set())
+
+
+class VoskRecognizer:
+    """vosk (Kaldi) with a model folder, restricted to a phrase list (or free decoding)."""
+
+    name = "vosk"
+
+    def __init__(self, model_dir: str | Path | None, phrases: list[str] | None = None,
+                 confirmation_phrases: list[str] | None = None, free: bool = False):
+        path = resolve_vosk_model(model_dir)
+        try:
+            import vosk
+        except ImportError as error:  # pragma: no cover - the package is a dependency
+            raise UserError(f"vosk is not installed ({error}); run bin/servicebot to set up") from None
+        vosk.SetLogLevel(-1)
+        try:
+            self.model = vosk.Model(str(path))
+        except Exception as error:  # noqa: BLE001 - vosk raises a bare Exception
+            raise UserError(f"{path}: vosk could not load this model ({error}); "
+                            "check the folder is a complete, unzipped vosk model") from None
+        self._vosk = vosk
+        self.model_dir = path
+        self.free = free
+        vocabulary = vosk_vocabulary(path)
+        self.unknown_words: set[str] = set()
+        self.grammars: dict[str, str | None] = {}
+        for name, phrase_list in (("command", phrases), ("confirmation", confirmation_phrases)):
+            if phrase_list is None:
+                continue
+            kept = phrase_list
+            if vocabulary is not None:
+                self.unknown_words |= {w for p in phrase_list if p != "[unk]" for w in p.split()
+                                       if w not in vocabulary}
+                kept = [p for p in phrase_list if p == "[unk]" and "[unk]" in vocabulary
+                        or p != "[unk]" and all(w in vocabulary for w in p.split())]
+            self.grammars[name] = vosk_grammar(kept)
+
+    def recognize(self, samples: np.ndarray, grammar: str = "command") -> str:
+        if samples.size == 0:
+            return ""
+        spec = None if self.free else self.grammars.get(grammar)
+        recognizer = (self._vosk.KaldiRecognizer(self.model, TARGET_RATE) if spec is None
+                      else self._vosk.KaldiRecognizer(self.model, TARGET_RATE, spec))
+        recognizer.AcceptWaveform(np.ascontiguousarray(samples, dtype=np.int16).tobytes())
+        text = json.loads(recognizer.FinalResult()).get("text", "")
+        return " ".join(w for w in text.split() if w != "[unk]")
+
+
+def make_recognizer(backend: str, language: CommandLanguage, vosk_model: str | Path | None = None,
+                    free: bool = False) -> Recognizer:
+    """The named backend, ready to decode commands of ``language``."""
+    if backend == "pocketsphinx":
+        return PocketsphinxRecognizer(language, free=free)
+    if backend == "vosk":
+        from servicebot.hri.commands import NO_WORDS, YES_WORDS
+        return VoskRecognizer(vosk_model, command_phrases(language), list(YES_WORDS + NO_WORDS) + ["[unk]"],
+                              free=free)
+    raise UserError(f"unknown speech backend '{backend}'; known backends: {', '.join(BACKENDS)}")
+
+
+def recognize_file(recognizer: Recognizer, language: CommandLanguage, path: str | Path) -> Recognition:
+    """Load a WAV (any rate / channels), decode it and parse the text."""
+    samples = load_speech(path)
+    start = time.perf_counter()
+    if isinstance(recognizer, PocketsphinxRecognizer):
+        text, rescored = recognizer.recognize_detailed(samples)
+    else:
+        text, rescored = recognizer.recognize(samples), False
+    return Recognition(text, language.parse(text), time.perf_counter() - start, rescored)
+
+
+# --- live audio ------------------------------------------------------------------------------------
+
+class ListeningGate:
+    """Open = listening. The speaker closes it while the robot talks so it does not hear itself."""
+
+    def __init__(self, tail_seconds: float = 0.3):
+        self._open = threading.Event()
+        self._open.set()
+        self._holders = 0
+        self._lock = threading.Lock()
+        self.tail_seconds = tail_seconds  # the room's echo keeps sounding a moment after playback
+        self._reopen_at = 0.0
+
+    @property
+    def is_open(self) -> bool:
+        return self._open.is_set() and time.monotonic() >= self._reopen_at
+
+    def close(self) -> None:
+        with self._lock:
+            self._holders += 1
+            self._open.clear()
+
+    def open(self) -> None:
+        with self._lock:
+            self._holders = max(0, self._holders - 1)
+            if self._holders == 0:
+                self._reopen_at = time.monotonic() + self.tail_seconds
+                self._open.set()
+
+    @contextmanager
+    def muted(self):
+        self.close()
+        try:
+            yield
+        finally:
+            self.open()
+
+
+def segment_utterances(frames: Iterable[bytes], gate: ListeningGate | None = None,
+                       vad_mode: int = 2, window: float = 0.3) -> Iterator[np.ndarray]:
+    """Cut a 16 kHz int16 stream into utterances with pocketsphinx's VAD endpointer.
+
+    ``frames`` may come in any sizes; they are re-cut to the endpointer's frame size. Audio that
+    arrives while ``gate`` is closed is dropped (and ends an utterance in progress).
+    """
+    from pocketsphinx import Endpointer
+
+    endpointer = Endpointer(window=window, vad_mode=vad_mode, sample_rate=TARGET_RATE)
+    size = endpointer.frame_bytes
+    pending, speech = b"", []
+    for chunk in frames:
+        if gate is not None and not gate.is_open:
+            pending = b""
+            if speech:
+                yield np.frombuffer(b"".join(speech), dtype=np.int16)
+                speech = []
+            continue
+        pending += chunk
+        while len(pending) >= size:
+            frame, pending = pending[:size], pending[size:]
+            was_in_speech = endpointer.in_speech
+            out = endpointer.process(frame)
+            if out is not None:
+                speech.append(out)
+            if was_in_speech and not endpointer.in_speech and speech:
+                yield np.frombuffer(b"".join(speech), dtype=np.int16)
+                speech = []
+    if endpointer.in_speech:
+        out = endpointer.end_stream(pending)
+        if out is not None:
+            speech.append(out)
+    if speech:
+        yield np.frombuffer(b"".join(speech), dtype=np.int16)
+
+
+def microphone_available() -> bool:
+    """True when sounddevice loads and there is an input device."""
+    try:
+        import sounddevice
+        sounddevice.query_devices(kind="input")
+        return True
+    except Exception:  # noqa: BLE001 - OSError without libportaudio, PortAudioError without a device
+        return False
+
+
+def microphone_frames(seconds: float | None = None, device: int | str | None = None,
+                      block: float = 0.03) -> Iterator[bytes]:
+    """16 kHz mono int16 blocks from the microphone, for ``seconds`` (None: until interrupted)."""
+    try:
+        import sounddevice
+    except OSError as error:
+        raise UserError(f"the microphone needs PortAudio ({error}); install it: apt-get install libportaudio2") \
+            from None
+    if not microphone_available():
+        raise UserError("no microphone (no audio input device); pass recordings with --wav FILE ...")
+    import queue
+
+    blocks: "queue.Queue[bytes]" = queue.Queue()
+    with sounddevice.RawInputStream(samplerate=TARGET_RATE, channels=1, dtype="int16", device=device,
+                                    blocksize=int(TARGET_RATE * block),
+                                    callback=lambda data, n, t, status: blocks.put(bytes(data))):
+        end = None if seconds is None else time.monotonic() + seconds
+        while end is None or time.monotonic() < end:
+            try:
+                yield blocks.get(timeout=0.5)
+            except queue.Empty:
+                continue
+
+
+def listen_microphone(recognizer: Recognizer, language: CommandLanguage,
+                      on_result: Callable[[Recognition], None], gate: ListeningGate | None = None,
+                      seconds: float | None = None, device: int | str | None = None) -> None:
+    """Decode each utterance heard on the microphone and hand the result to ``on_result``."""
+    for utterance in segment_utterances(microphone_frames(seconds, device), gate):
+        start = time.perf_counter()
+        text = recognizer.recognize(utterance)
+        on_result(Recognition(text, language.parse(text), time.perf_counter() - start))

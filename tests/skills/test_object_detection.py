@@ -1,0 +1,111 @@
+"""The detection pipeline on ray-cast RGB-D frames: labels, 3D centres within 1 cm, poses, rejections."""
+import math
+
+import numpy as np
+import pytest
+
+from servicebot.house import ASSETS, load_catalog
+from servicebot.skills.camera import CameraIntrinsics
+from servicebot.skills.color_segmentation import bgr_to_hsv
+from servicebot.skills.object_detection import detect_objects, up_in_camera
+from servicebot.skills.point_cloud import organized_cloud, region_points
+from servicebot.skills.recognizer import region_features, train_recognizer
+
+from synthetic_scene import Cylinder, Sphere, Table, camera_frame_point, look_at, render
+
+CATALOG = load_catalog(ASSETS / "objects.yaml")
+K = CameraIntrinsics.from_fov(640, 480, math.radians(60))
+TABLE = Table((0.3, 2.5), (-0.8, 0.8), 0.75)
+DRINK = CATALOG["drink"]
+
+
+def drink_at(x, y):
+    return Cylinder((x, y, TABLE.z + DRINK.height / 2), DRINK.radius, DRINK.height, DRINK.color)
+
+
+def up_of(T_world_camera):
+    """World z in the camera frame: what up_in_camera gives for T_base_camera with a level base."""
+    return up_in_camera(T_world_camera)
+
+
+@pytest.mark.parametrize("distance, camera_height", [(0.6, 1.35), (1.0, 1.35), (1.45, 1.35), (1.0, 0.95)])
+def test_orange_cylinder_centre_within_1cm(distance, camera_height):
+    can = drink_at(distance * 0.9, 0.25 * distance)
+    T = look_at((0.0, 0.0, camera_height), (distance * 0.9, 0.0, 0.8))
+    bgr, depth, _ = render(K, T, [can], TABLE, depth_noise=0.001, color_noise=0.01, rng=1)
+    (det,) = detect_objects(bgr, depth, K, CATALOG, up=up_of(T))
+    truth = camera_frame_point(T, can.center)
+    assert det.label == "drink"
+    assert det.shape.pose == "standing"
+    assert np.linalg.norm(det.position - truth) < 0.01
+    assert np.linalg.norm(det.surface_centroid - truth) > 0.015  # the visible surface alone is not enough
+    assert det.confidence > 0.5
+    assert det.shape.height == pytest.approx(DRINK.height, abs=0.015)
+    u, v = K.project(truth[None])[0]
+    assert abs(det.pixel_centroid[0] - u) < 3 and abs(det.pixel_centroid[1] - v) < 15
+
+
+def test_up_from_the_table_plane_when_no_transform_is_given():
+    can = drink_at(1.0, -0.1)
+    T = look_at((0.0, 0.0, 1.35), (1.0, 0.0, 0.8))
+    bgr, depth, _ = render(K, T, [can], TABLE)
+    (det,) = detect_objects(bgr, depth, K, CATALOG, up=None, rng=0)
+    assert np.linalg.norm(det.position - camera_frame_point(T, can.center)) < 0.01
+
+
+def test_drink_beside_apple_and_pringles_lying():
+    pringles = CATALOG["pringles"]
+    apple = CATALOG["apple"]
+    shapes = [drink_at(1.0, 0.0),
+              Sphere((1.0, DRINK.radius + apple.radius + 0.002, TABLE.z + apple.radius), apple.radius, apple.color),
+              Cylinder((1.1, -0.25, TABLE.z + pringles.radius), pringles.radius, pringles.height, pringles.color,
+                       axis="y")]
+    T = look_at((0.0, 0.0, 1.35), (1.0, 0.0, 0.8))
+    bgr, depth, _ = render(K, T, shapes, TABLE, light_direction=(-0.5, 0.4, 0.6))
+    found = {d.label: d for d in detect_objects(bgr, depth, K, CATALOG, up=up_of(T))}
+    assert set(found) == {"drink", "apple", "pringles"}
+    for shape, name in zip(shapes, ("drink", "apple", "pringles")):
+        assert np.linalg.norm(found[name].position - camera_frame_point(T, shape.center)) < 0.01, name
+    assert found["pringles"].shape.pose == "lying"
+    assert found["drink"].shape.pose == "standing"
+
+
+def test_object_at_the_image_border_is_flagged_and_absent_objects_are_not_found():
+    can = drink_at(1.0, 0.0)
+    T = look_at((0.0, 0.0, 1.35), (1.0, -0.66, 0.8))  # the can is cut by the left edge of the image
+    bgr, depth, labels = render(K, T, [can], TABLE)
+    wider = CameraIntrinsics(K.width + 200, K.height, K.fx, K.fy, K.cx + 200, K.cy)  # same view, 200 px more on the left
+    full = render(wider, T, [can], TABLE)[2]
+    assert (labels == 0).sum() < 0.8 * (full == 0).sum()  # a good part of it is outside the frame
+    detections = detect_objects(bgr, depth, K, CATALOG, up=up_of(T))
+    assert [d.label for d in detections] == ["drink"]
+    assert detections[0].touches_border
+    assert np.linalg.norm(detections[0].position - camera_frame_point(T, can.center)) < 0.01
+    assert detect_objects(bgr, depth, K, CATALOG, up=up_of(T), names=["pringles", "apple"]) == []
+
+
+def test_recognizer_rejects_an_orange_ball_that_colour_alone_calls_a_drink():
+    def scene(seed):
+        rng = np.random.default_rng(seed)
+        d = rng.uniform(0.7, 1.3)
+        T = look_at((0.0, 0.0, 1.35), (d, 0.0, 0.8))
+        shapes = [drink_at(d, 0.12), Sphere((d, -0.12, TABLE.z + 0.05), 0.05, DRINK.color)]
+        bgr, depth, labels = render(K, T, shapes, TABLE, light_direction=(rng.uniform(-1, 1), rng.uniform(-1, 1), 1))
+        return T, shapes, bgr, depth, labels
+
+    features, names = [], []
+    for seed in range(8):
+        T, _, bgr, depth, labels = scene(seed)
+        hsv, cloud = bgr_to_hsv(bgr), organized_cloud(depth, K)
+        for index, name in ((0, "drink"), (1, "none")):
+            mask = labels == index
+            features.append(region_features(hsv, mask, region_points(cloud, mask), up_of(T), K.fx))
+            names.append(name)
+    recognizer, _ = train_recognizer(np.array(features), names, hidden=8, epochs=150, seed=0)
+
+    T, shapes, bgr, depth, _ = scene(50)
+    by_colour = detect_objects(bgr, depth, K, CATALOG, up=up_of(T), min_confidence=0.0)
+    assert [d.label for d in by_colour] == ["drink", "drink"]
+    (det,) = detect_objects(bgr, depth, K, CATALOG, up=up_of(T), recognizer=recognizer)
+    assert det.label == "drink" and det.confidence > 0.9
+    assert np.linalg.norm(det.position - camera_frame_point(T, shapes[0].center)) < 0.01
