@@ -10,10 +10,12 @@ without any model:
   than 60 degrees - and its tip is farther from the wrist than its middle joint; *curled* when the
   bends add up to more than 100 degrees or the tip is nearer the wrist than the middle joint (a finger
   in between is neither, which makes the hand "none" rather than a guess). Angles do not change when
-  the hand turns, moves or is scaled, and mirroring keeps them, so the labels are invariant to that.
+  the hand turns, moves or is scaled, and mirroring keeps them, so the finger states are invariant to
+  that; only the labels that mean a direction (thumbs up/down, a palm held up) look at the image axes.
 * The thumb is extended when its two last joints are nearly straight and its tip stands away from
   the index knuckle (more than 0.6 palm lengths, the palm being wrist to middle knuckle).
-* Labels: four fingers extended -> ``open_palm``; index and middle only -> ``victory``; index only ->
+* Labels: four fingers extended on a hand held up (wrist to middle knuckle within 60 degrees of image
+  up; a hand hanging by the side or resting on a knee is not a gesture) -> ``open_palm``; index and middle only -> ``victory``; index only ->
   ``pointing`` (with its direction in the image, from the index knuckle to the tip); four fingers
   curled with the thumb extended -> ``thumbs_up`` / ``thumbs_down`` when the thumb points within 50
   degrees of image up / down (a sideways thumb is ``none``); four fingers curled and the thumb folded
@@ -48,6 +50,7 @@ CURLED_MIN_BEND = 100.0
 THUMB_MAX_BEND = 50.0  # summed over the thumb's MCP and IP joints
 THUMB_MIN_REACH = 0.6  # thumb tip to index knuckle, in palm lengths
 THUMB_VERTICAL_TOLERANCE = 50.0  # degrees from straight up / down
+OPEN_PALM_TOLERANCE = 60.0  # degrees the held-up hand may lean from straight up
 
 MEDIAPIPE_FIX = ("reinstall it with the set-up script: rm .venv/.servicebot-installed && bin/servicebot "
                  "(it installs mediapipe==0.10.21 with --no-deps and its run-time needs)")
@@ -133,7 +136,12 @@ def classify_hand(points: np.ndarray, handedness: str | None = None, score: floa
     f = states.fingers
     up = [f["index"], f["middle"], f["ring"], f["pinky"]]
     if all(s is True for s in up):
-        return HandGesture("open_palm", handedness=handedness, score=score)
+        # A hand hanging by the side or resting on a knee has straight fingers too: only a hand held
+        # up (wrist -> middle knuckle within OPEN_PALM_TOLERANCE of image up) is showing its palm.
+        palm_direction, palm_angle = image_direction((p[9] - p[WRIST])[:2])
+        if abs(palm_angle - 90.0) <= OPEN_PALM_TOLERANCE:
+            return HandGesture("open_palm", "up", palm_angle, handedness, score)
+        return HandGesture("none", handedness=handedness, score=score)
     if f["index"] is True and f["middle"] is True and f["ring"] is False and f["pinky"] is False:
         return HandGesture("victory", handedness=handedness, score=score)
     if f["index"] is True and f["middle"] is False and f["ring"] is False and f["pinky"] is False:
