@@ -29,7 +29,7 @@ On clean synthetic frames at 0.6-1.5 m this lands within a few millimetres of th
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
@@ -37,7 +37,7 @@ import numpy as np
 from servicebot.skills.camera import CameraIntrinsics
 from servicebot.skills.color_segmentation import Region, bgr_to_hsv, clean_mask, connected_regions, hsv_mask
 from servicebot.skills.plane_fitting import ransac_plane
-from servicebot.skills.point_cloud import masked_points, organized_cloud, region_points
+from servicebot.skills.point_cloud import masked_points, organized_cloud, region_points, to_base_and_map
 from servicebot.skills.recognizer import Recognizer, region_features
 from servicebot.skills.shape_analysis import ShapeEstimate, analyze_shape
 
@@ -60,6 +60,8 @@ class Detection:
     point_count: int
     touches_border: bool
     mask: np.ndarray  # boolean (H, W)
+    position_base: np.ndarray | None = None  # the centre in the base frame, when T_base_camera was given
+    position_map: np.ndarray | None = None  # ... and in the map frame, when T_map_base was given too
 
     @property
     def distance(self) -> float:
@@ -230,6 +232,23 @@ def detect_objects(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrins
                 detections.append(detection)
     detections.sort(key=lambda d: -d.confidence)
     return detections
+
+
+def detect_in_frame(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics,
+                    catalog: Mapping[str, object], T_base_camera: np.ndarray, T_map_base: np.ndarray | None = None,
+                    **options) -> list[Detection]:
+    """:func:`detect_objects` with "up" taken from ``T_base_camera`` and every centre also expressed in the
+    base frame (and in the map frame when ``T_map_base`` is given): what a mission step needs.
+
+    With a simulator frame: ``detect_in_frame(img.bgr, img.depth, img.intrinsics, catalog,
+    img.base_from_camera, T_map_base)``.
+    """
+    detections = detect_objects(bgr, depth, intrinsics, catalog, up=up_in_camera(T_base_camera), **options)
+    located = []
+    for detection in detections:
+        in_base, in_map = to_base_and_map(detection.position, T_base_camera, T_map_base)
+        located.append(replace(detection, position_base=in_base, position_map=in_map))
+    return located
 
 
 def _detect_region(region: Region, hsv, cloud, intrinsics, catalog, up, recognizer, min_points,

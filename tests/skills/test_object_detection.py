@@ -7,7 +7,7 @@ import pytest
 from servicebot.house import ASSETS, load_catalog
 from servicebot.skills.camera import CameraIntrinsics
 from servicebot.skills.color_segmentation import bgr_to_hsv
-from servicebot.skills.object_detection import detect_objects, up_in_camera
+from servicebot.skills.object_detection import detect_in_frame, detect_objects, up_in_camera
 from servicebot.skills.point_cloud import organized_cloud, region_points
 from servicebot.skills.recognizer import region_features, train_recognizer
 
@@ -109,3 +109,15 @@ def test_recognizer_rejects_an_orange_ball_that_colour_alone_calls_a_drink():
     (det,) = detect_objects(bgr, depth, K, CATALOG, up=up_of(T), recognizer=recognizer)
     assert det.label == "drink" and det.confidence > 0.9
     assert np.linalg.norm(det.position - camera_frame_point(T, shapes[0].center)) < 0.01
+
+
+def test_detect_in_frame_gives_base_and_map_positions():
+    can = drink_at(1.0, 0.1)
+    T_world_camera = look_at((0.0, 0.0, 1.35), (1.0, 0.0, 0.8))
+    bgr, depth, _ = render(K, T_world_camera, [can], TABLE)
+    # Say the base sits at the world origin: T_base_camera = T_world_camera; the map is shifted and turned.
+    T_map_base = np.array([[0.0, -1.0, 0.0, 3.0], [1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 0.0], [0, 0, 0, 1.0]])
+    (det,) = detect_in_frame(bgr, depth, K, CATALOG, T_world_camera, T_map_base)
+    assert np.linalg.norm(det.position_base - np.array(can.center)) < 0.01
+    x, y, z = can.center
+    assert np.linalg.norm(det.position_map - np.array([3.0 - y, 1.0 + x, z])) < 0.01
