@@ -98,7 +98,13 @@ def clean_mask(mask: np.ndarray, open_size: int = 3, close_size: int = 5) -> np.
 def connected_regions(mask: np.ndarray, label: str = "", min_area: int = 30,
                       max_regions: int | None = None) -> list[Region]:
     """Connected components (8-connectivity) of ``mask`` with at least ``min_area`` pixels, largest first."""
-    count, labels, stats, centroids = cv2.connectedComponentsWithStats((mask > 0).astype(np.uint8), connectivity=8)
+    binary = (mask > 0).astype(np.uint8)
+    # Label only the bounding rectangle of the non-zero pixels: objects cover a small part of a frame.
+    x0, y0, width, height = cv2.boundingRect(binary)
+    if width == 0 or height == 0:
+        return []
+    count, labels, stats, centroids = cv2.connectedComponentsWithStats(binary[y0:y0 + height, x0:x0 + width],
+                                                                       connectivity=8)
     order = sorted(range(1, count), key=lambda i: -stats[i, cv2.CC_STAT_AREA])
     regions: list[Region] = []
     for i in order:
@@ -108,8 +114,10 @@ def connected_regions(mask: np.ndarray, label: str = "", min_area: int = 30,
         x, y, w, h = (int(stats[i, k]) for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP,
                                                   cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
         # OpenCV's centroid puts pixel centres at integers; ours (like the camera model) at integer + 0.5.
-        centroid = (float(centroids[i, 0]) + 0.5, float(centroids[i, 1]) + 0.5)
-        regions.append(Region(label, area, centroid, (x, y, w, h), labels == i))
+        centroid = (float(centroids[i, 0]) + 0.5 + x0, float(centroids[i, 1]) + 0.5 + y0)
+        region_mask = np.zeros(mask.shape, dtype=bool)
+        region_mask[y0 + y:y0 + y + h, x0 + x:x0 + x + w] = labels[y:y + h, x:x + w] == i
+        regions.append(Region(label, area, centroid, (x + x0, y + y0, w, h), region_mask))
         if max_regions is not None and len(regions) >= max_regions:
             break
     return regions

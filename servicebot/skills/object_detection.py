@@ -8,7 +8,8 @@ The pipeline:
 3. PCA of these points (:func:`~servicebot.skills.shape_analysis.analyze_shape`) gives pose and size;
 4. the object's centre is estimated from the visible surface and the catalog's shape (below);
 5. a label and a confidence: from the optional neural :class:`~servicebot.skills.recognizer.Recognizer`,
-   or else from how well the measured size matches the catalog's.
+   or else from how well the measured size matches the catalog's (a region cut by the image border gets
+   at least ``BORDER_CONFIDENCE``: its size cannot be checked, and a search can centre it and look again).
 
 **Why the surface centroid is not the object's centre.** A camera sees only the near side of an object, so
 the mean of its points lies in front of the centre, toward the camera. For a cylinder of radius r seen from
@@ -37,10 +38,15 @@ import numpy as np
 from servicebot.skills.camera import CameraIntrinsics
 from servicebot.skills.color_segmentation import Region, bgr_to_hsv, clean_mask, connected_regions, hsv_mask
 from servicebot.skills.plane_fitting import ransac_plane
-from servicebot.skills.point_cloud import masked_points, organized_cloud, region_points, to_base_and_map
+from servicebot.skills.point_cloud import (masked_points, organized_cloud, region_points, to_base_and_map,
+                                           window_cloud)
 from servicebot.skills.recognizer import Recognizer, region_features
 from servicebot.skills.shape_analysis import ShapeEstimate, analyze_shape
 
+#: Regions with more trusted points are thinned (every k-th point) before PCA and the model fits.
+MAX_FIT_POINTS = 2500
+#: Confidence floor of a colour region cut by the image border (without a recognizer).
+BORDER_CONFIDENCE = 0.25
 #: In the optical frame (y down), image-up: the fallback "up" when nothing better is known.
 IMAGE_UP = np.array([0.0, -1.0, 0.0])
 
@@ -56,7 +62,8 @@ class Detection:
     area_px: int
     position: np.ndarray  # estimated centre of the object (3,)
     surface_centroid: np.ndarray  # mean of the visible surface points (3,)
-    shape: ShapeEstimate  # PCA pose (standing / lying / round), height, width
+    pose: str  # "standing" | "lying" | "round", from the catalog shape's fit
+    shape: ShapeEstimate  # what PCA says: main axis, height, width (its own pose guess ignores the catalog)
     point_count: int
     touches_border: bool
     mask: np.ndarray  # boolean (H, W)
@@ -91,53 +98,69 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def fit_circle_known_radius(q: np.ndarray, radius: float, start: np.ndarray, iterations: int = 15,
-                            trim_after: int = 4, min_tolerance: float = 0.002) -> np.ndarray:
+def fit_circle_known_radius(q: np.ndarray, radius: float, start: np.ndarray, inside: np.ndarray | None = None,
+                            iterations: int = 15, trim_after: int = 4, min_tolerance: float = 0.002) -> np.ndarray:
     """Centre of a circle of known ``radius`` through 2-D points ``q`` (N, 2), by Gauss-Newton.
 
-    After ``trim_after`` iterations, points whose residual exceeds 3 robust sigmas (at least
-    ``min_tolerance`` metres) are dropped, so points inside the circle (a can's top) stop pulling the centre.
+    ``inside`` (M, 2) are points known to lie within the circle, not on it (a can's top seen from above):
+    each adds the one-sided residual ``max(0, |p - c| - r)``. After ``trim_after`` iterations, points whose
+    residual exceeds 3 robust sigmas (at least ``min_tolerance`` metres) are dropped from the fit.
     """
-    return _fit_known_radius(q, radius, start, iterations, trim_after, min_tolerance)
+    return _fit_known_radius(q, radius, start, inside, iterations, trim_after, min_tolerance)
 
 
 def fit_sphere_known_radius(points: np.ndarray, radius: float, start: np.ndarray, iterations: int = 15,
                             trim_after: int = 4, min_tolerance: float = 0.002) -> np.ndarray:
     """Centre of a sphere of known ``radius`` through (N, 3) points, by trimmed Gauss-Newton."""
-    return _fit_known_radius(points, radius, start, iterations, trim_after, min_tolerance)
+    return _fit_known_radius(points, radius, start, None, iterations, trim_after, min_tolerance)
 
 
-def _fit_known_radius(points, radius, start, iterations, trim_after, min_tolerance):
+def _fit_known_radius(points, radius, start, inside, iterations, trim_after, min_tolerance):
     centre = np.asarray(start, dtype=float).copy()
+    dims = len(centre)
+    inside = np.empty((0, dims)) if inside is None else inside
     active = points
     for iteration in range(iterations):
-        offsets = active - centre
+        offsets = np.vstack([active, inside]) - centre
         distances = np.maximum(np.linalg.norm(offsets, axis=1), 1e-9)
         residuals = distances - radius
+        residuals[len(active):] = np.maximum(residuals[len(active):], 0.0)  # one-sided for inside points
         jacobian = -offsets / distances[:, None]  # d residual / d centre
-        step, *_ = np.linalg.lstsq(jacobian, -residuals, rcond=None)
+        jacobian[len(active):][residuals[len(active):] == 0] = 0.0
+        # Gauss-Newton step from the normal equations (2x2 or 3x3), slightly damped for flat directions.
+        normal = jacobian.T @ jacobian
+        step = np.linalg.solve(normal + 1e-9 * (np.trace(normal) + 1) * np.eye(dims), -jacobian.T @ residuals)
         centre = centre + step
-        if iteration + 1 == trim_after:
+        if iteration + 1 == trim_after and len(points) > dims:
             residuals = np.linalg.norm(points - centre, axis=1) - radius
             sigma = 1.4826 * np.median(np.abs(residuals - np.median(residuals)))
             keep = np.abs(residuals) <= max(3 * sigma, min_tolerance)
-            if keep.sum() >= points.shape[1] + 1:
+            if keep.sum() >= dims + 1:
                 active = points[keep]
         if np.linalg.norm(step) < 1e-7:
             break
     return centre
 
 
+#: Points this close below a standing can's top (m) count as its top cap: inside the circle, not on it.
+CAP_BAND = 0.006
+
+
 def cylinder_center(points: np.ndarray, radius: float, height: float, up: np.ndarray, shape: ShapeEstimate,
-                    silhouette_points: np.ndarray | None = None) -> tuple[np.ndarray, str]:
+                    silhouette_points: np.ndarray | None = None, cut: bool = False) -> tuple[np.ndarray, str]:
     """Centre of a cylinder of known size from its visible surface points; also "standing" or "lying".
 
     ``points`` are the trusted (eroded-mask) surface points that fit the axis. ``silhouette_points``, all the
     points of the un-eroded mask, locate the top of a standing can: erosion would shave a few millimetres
     off it, and points that do not lie on the fitted cylinder (background seen past the rim) are ignored.
+    ``cut``: the region touches the image border, so its measured height may be short.
     """
     up = _unit(np.asarray(up, dtype=float))
-    standing = shape.height > (height + 2 * radius) / 2
+    # Tall along up: standing. Otherwise lying only if it also shows a length along a horizontal axis (a
+    # short round patch is the top of a standing can whose side is hidden) and, when the image border cuts
+    # it, PCA does not see it upright.
+    standing = (shape.height > (height + 2 * radius) / 2 or shape.length < 2 * radius * 1.3
+                or (cut and shape.pose == "standing"))
     if standing:
         axis = up
     else:
@@ -153,14 +176,19 @@ def cylinder_center(points: np.ndarray, radius: float, height: float, up: np.nda
     surface = points.mean(axis=0)
     ray = _unit(surface) @ basis  # the viewing ray across the axis: the centre lies further along it
     ray = ray / np.linalg.norm(ray) if np.linalg.norm(ray) > 1e-6 else np.array([1.0, 0.0])
-    centre_2d = fit_circle_known_radius(across, radius, across.mean(axis=0) + radius * ray)
     if standing:
+        in_cap = along >= np.percentile(along, 99.5) - CAP_BAND
+        side, cap = across[~in_cap], across[in_cap]
+        # Seen from above the cap's centroid is near the axis; with little side visible it is the best start.
+        start = cap.mean(axis=0) if len(side) < 30 else across.mean(axis=0) + radius * ray
+        centre_2d = fit_circle_known_radius(side, radius, start, inside=cap)
         rim = points if silhouette_points is None else silhouette_points
         radial = np.linalg.norm(rim @ basis - centre_2d, axis=1)
         on_can = rim[radial <= radius + 0.005]
         top = np.percentile((on_can if len(on_can) >= 3 else points) @ axis, 99.5)
         centre_along = top - height / 2
     else:
+        centre_2d = fit_circle_known_radius(across, radius, across.mean(axis=0) + radius * ray)
         low, high = np.percentile(along, [1, 99])
         centre_along = (low + high) / 2
     return basis @ centre_2d + centre_along * axis, "standing" if standing else "lying"
@@ -178,10 +206,10 @@ def box_center(points: np.ndarray, size: tuple[float, float, float]) -> np.ndarr
 
 
 def estimate_center(points: np.ndarray, object_type, up: np.ndarray, shape: ShapeEstimate,
-                    silhouette_points: np.ndarray | None = None) -> tuple[np.ndarray, str]:
+                    silhouette_points: np.ndarray | None = None, cut: bool = False) -> tuple[np.ndarray, str]:
     """The object's centre (camera frame) from its visible surface and its catalog type; and its pose."""
     if object_type.shape == "cylinder":
-        return cylinder_center(points, object_type.radius, object_type.height, up, shape, silhouette_points)
+        return cylinder_center(points, object_type.radius, object_type.height, up, shape, silhouette_points, cut)
     if object_type.shape == "sphere":
         return sphere_center(points, object_type.radius), "round"
     return box_center(points, object_type.size), shape.pose
@@ -215,9 +243,10 @@ def detect_objects(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrins
     colour range names it and the size match gives the confidence.
     """
     hsv = bgr_to_hsv(bgr)
-    cloud = organized_cloud(depth, intrinsics)
+    if depth.shape != (intrinsics.height, intrinsics.width):
+        raise ValueError(f"depth image {depth.shape} does not match the camera {intrinsics.height}x{intrinsics.width}")
     if up is None:
-        up = up_from_support_plane(cloud, rng)
+        up = up_from_support_plane(organized_cloud(depth, intrinsics), rng)
         if up is None:
             up = IMAGE_UP
     up = _unit(np.asarray(up, dtype=float))
@@ -226,7 +255,7 @@ def detect_objects(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrins
     for colour_name in selected:
         mask = clean_mask(hsv_mask(hsv, catalog[colour_name].hsv_ranges))
         for region in connected_regions(mask, colour_name, min_area):
-            detection = _detect_region(region, hsv, cloud, intrinsics, catalog, up, recognizer, min_points,
+            detection = _detect_region(region, hsv, depth, intrinsics, catalog, up, recognizer, min_points,
                                        erode_pixels)
             if detection is not None and detection.confidence >= min_confidence:
                 detections.append(detection)
@@ -251,16 +280,19 @@ def detect_in_frame(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrin
     return located
 
 
-def _detect_region(region: Region, hsv, cloud, intrinsics, catalog, up, recognizer, min_points,
+def _detect_region(region: Region, hsv, depth, intrinsics, catalog, up, recognizer, min_points,
                    erode_pixels) -> Detection | None:
-    # Work on the region's bounding box (plus a margin for the erosion): much less to index than the frame.
+    # Work on the region's bounding box (plus a margin for the erosion): much less to compute than the frame.
     x, y, w, h = region.bbox
-    rows = slice(max(y - 2, 0), y + h + 2)
-    cols = slice(max(x - 2, 0), x + w + 2)
-    crop_cloud, crop_mask = cloud[rows, cols], region.mask[rows, cols]
+    x0, y0 = max(x - 2, 0), max(y - 2, 0)
+    x1, y1 = min(x + w + 2, depth.shape[1]), min(y + h + 2, depth.shape[0])
+    rows, cols = slice(y0, y1), slice(x0, x1)
+    crop_cloud, crop_mask = window_cloud(depth, intrinsics, x0, y0, x1, y1), region.mask[rows, cols]
     points = region_points(crop_cloud, crop_mask, erode_pixels)
     if len(points) < min_points:
         return None
+    if len(points) > MAX_FIT_POINTS:  # a near object has many more points than the fits need
+        points = points[::int(np.ceil(len(points) / MAX_FIT_POINTS))]
     shape = analyze_shape(points, up)
     label, confidence = region.label, None
     if recognizer is not None:
@@ -269,10 +301,13 @@ def _detect_region(region: Region, hsv, cloud, intrinsics, catalog, up, recogniz
         if label not in catalog:
             return None  # the network says this region is none of the catalog's objects
     object_type = catalog[label]
-    position, pose = estimate_center(points, object_type, up, shape, masked_points(crop_cloud, crop_mask))
+    position, pose = estimate_center(points, object_type, up, shape, masked_points(crop_cloud, crop_mask),
+                                     region.touches_border)
     if confidence is None:
         confidence = size_confidence(shape, object_type, pose)
         if region.touches_border:
-            confidence *= 0.8  # part of the object may be outside the frame
+            # Part of the object may be outside the frame, so its size proves little either way: report it
+            # with a modest confidence (BORDER_CONFIDENCE at least) so a search can centre it and look again.
+            confidence = max(0.8 * confidence, BORDER_CONFIDENCE)
     return Detection(label, confidence, region.centroid, region.bbox, region.area, position, points.mean(axis=0),
-                     shape, len(points), region.touches_border, region.mask)
+                     pose, shape, len(points), region.touches_border, region.mask)

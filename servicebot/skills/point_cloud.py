@@ -31,6 +31,19 @@ def organized_cloud(depth: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarr
     return intrinsics.backproject(depth)
 
 
+def window_cloud(depth: np.ndarray, intrinsics: CameraIntrinsics, x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """The organised cloud of the image window ``[y0:y1, x0:x1]`` only: (y1 - y0, x1 - x0, 3).
+
+    A crop of an image is what a camera with the same focal lengths and a principal point shifted by
+    (x0, y0) would see, so :meth:`CameraIntrinsics.backproject` of that camera gives the window's points
+    without back-projecting the whole frame.
+    """
+    window = depth[y0:y1, x0:x1]
+    camera = CameraIntrinsics(window.shape[1], window.shape[0], intrinsics.fx, intrinsics.fy,
+                              intrinsics.cx - x0, intrinsics.cy - y0, intrinsics.near, intrinsics.far)
+    return camera.backproject(window)
+
+
 def masked_points(cloud: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
     """The finite points of an organised cloud (H, W, 3), optionally only where ``mask`` is true: (N, 3)."""
     points = cloud.reshape(-1, 3) if mask is None else cloud[np.asarray(mask, dtype=bool)]

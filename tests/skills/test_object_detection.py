@@ -36,7 +36,7 @@ def test_orange_cylinder_centre_within_1cm(distance, camera_height):
     (det,) = detect_objects(bgr, depth, K, CATALOG, up=up_of(T))
     truth = camera_frame_point(T, can.center)
     assert det.label == "drink"
-    assert det.shape.pose == "standing"
+    assert det.pose == "standing"
     assert np.linalg.norm(det.position - truth) < 0.01
     assert np.linalg.norm(det.surface_centroid - truth) > 0.015  # the visible surface alone is not enough
     assert det.confidence > 0.5
@@ -66,8 +66,8 @@ def test_drink_beside_apple_and_pringles_lying():
     assert set(found) == {"drink", "apple", "pringles"}
     for shape, name in zip(shapes, ("drink", "apple", "pringles")):
         assert np.linalg.norm(found[name].position - camera_frame_point(T, shape.center)) < 0.01, name
-    assert found["pringles"].shape.pose == "lying"
-    assert found["drink"].shape.pose == "standing"
+    assert found["pringles"].pose == "lying"
+    assert found["drink"].pose == "standing"
 
 
 def test_object_at_the_image_border_is_flagged_and_absent_objects_are_not_found():
