@@ -21,10 +21,12 @@ grammar search may insert anywhere is cheap (``silprob`` 0.005), so the search e
 as silence. The remedy here, each part measured:
 
 1. ``dither``: add +-1 LSB of (seeded, so repeatable) noise to the samples, as a microphone would have.
-2. ``silprob`` 1e-10: silence may still be inserted, but no longer wins over a real word.
-3. Grammar rescoring: if the best hypothesis is still not a complete sentence of the language, the
+2. A second pass with ``silprob`` 1e-10 when the first gave no complete sentence: silence may still be
+   inserted but no longer wins over a real word. (Only as a second pass: for one-word commands such
+   as "stop" the cheap silence is needed to explain the pauses around the word.)
+3. Grammar rescoring: if the hypothesis is still not a complete sentence of the language, the
    sentences within two words of it (edit distance) are force-aligned to the audio and the one with the
-   best acoustic score is taken. So the answer is always a sentence the robot understands, or nothing.
+   best acoustic score is taken. So the answer is a sentence the robot understands, or nothing.
 
 Microphone
 ----------
@@ -56,8 +58,9 @@ from servicebot.hri.grammar import (command_jsgf, command_phrases, confirmation_
 BACKENDS = ("pocketsphinx", "vosk")
 VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
 
-#: The decoder settings that fix the cut-off last words (see the module docstring).
-POCKETSPHINX_TUNED = {"dither": True, "seed": 1, "silprob": 1e-10}
+#: The two decoding passes (see the module docstring): dithered, then also with silence made costly.
+POCKETSPHINX_FIRST_PASS = {"dither": True, "seed": 1}
+POCKETSPHINX_SECOND_PASS = {"dither": True, "seed": 1, "silprob": 1e-10}
 #: How far (in words) a rescoring candidate may be from the first-pass hypothesis.
 RESCORE_MAX_EDITS = 2
 RESCORE_MAX_CANDIDATES = 16
@@ -95,7 +98,9 @@ def word_edit_distance(a: list[str], b: list[str]) -> int:
 class PocketsphinxRecognizer:
     """pocketsphinx with its bundled en-us model, restricted to the command grammar (or free decoding).
 
-    ``tuned=False`` and ``rescore=False`` give the plain decoder, kept as the benchmark's baseline.
+    ``tuned=True`` decodes in up to two passes and then rescores (see the module docstring);
+    ``tuned=False, rescore=False`` is the plain decoder, kept as the benchmark's baseline. Extra
+    keyword arguments are pocketsphinx settings applied to every pass.
     """
 
     name = "pocketsphinx"
@@ -106,33 +111,40 @@ class PocketsphinxRecognizer:
             from pocketsphinx import Config, Decoder
         except ImportError as error:  # pragma: no cover - the package is a dependency
             raise UserError(f"pocketsphinx is not installed ({error}); run bin/servicebot to set up") from None
-        settings = {"loglevel": "FATAL", **(POCKETSPHINX_TUNED if tuned else {}), **config}
-        decoder_config = Config()
-        for key, value in settings.items():
-            decoder_config[key] = value
-        self.decoder = Decoder(decoder_config)
         self.language = language
         self.free = free
         self.rescore = rescore and not free
-        self.added_words = missing_pronunciations(language.words(),
-                                                  lambda w: self.decoder.lookup_word(w) is not None)
-        for word, phones in self.added_words.items():
-            self.decoder.add_word(word, phones, True)
-        self.decoder.add_jsgf_string("command", command_jsgf(language))
-        self.decoder.add_jsgf_string("confirmation", confirmation_jsgf())
+        passes = [POCKETSPHINX_FIRST_PASS, POCKETSPHINX_SECOND_PASS] if tuned else [{}]
+        self.added_words: dict[str, str] = {}
+        self.decoders = []
+        for settings in passes:
+            decoder_config = Config()
+            for key, value in {"loglevel": "FATAL", **settings, **config}.items():
+                decoder_config[key] = value
+            decoder = Decoder(decoder_config)
+            if not self.added_words:
+                self.added_words = missing_pronunciations(language.words(),
+                                                          lambda w, d=decoder: d.lookup_word(w) is not None)
+            for word, phones in self.added_words.items():
+                decoder.add_word(word, phones, True)
+            decoder.add_jsgf_string("command", command_jsgf(language))
+            decoder.add_jsgf_string("confirmation", confirmation_jsgf())
+            self.decoders.append(decoder)
+        self.decoder = self.decoders[-1]
         # Every sentence of the grammar (optional words said or not): the rescoring candidates.
         self._sentences = {p: p.split() for p in command_phrases(language) if p != "[unk]"}
 
-    def _decode(self, samples: np.ndarray, search: str | None) -> tuple[str, float | None]:
+    @staticmethod
+    def _decode(decoder, samples: np.ndarray, search: str | None) -> str:
         if search is None:
-            self.decoder.activate_search()  # the default search: the bundled n-gram model
+            decoder.activate_search()  # the default search: the bundled n-gram model
         else:
-            self.decoder.activate_search(search)
-        self.decoder.start_utt()
-        self.decoder.process_raw(np.ascontiguousarray(samples, dtype=np.int16).tobytes(), False, True)
-        self.decoder.end_utt()
-        hyp = self.decoder.hyp()
-        return (hyp.hypstr, hyp.score) if hyp is not None else ("", None)
+            decoder.activate_search(search)
+        decoder.start_utt()
+        decoder.process_raw(np.ascontiguousarray(samples, dtype=np.int16).tobytes(), False, True)
+        decoder.end_utt()
+        hyp = decoder.hyp()
+        return hyp.hypstr if hyp is not None else ""
 
     def _align_score(self, samples: np.ndarray, text: str) -> float | None:
         self.decoder.set_align_text(text)
@@ -143,18 +155,30 @@ class PocketsphinxRecognizer:
         return hyp.score if hyp is not None and hyp.hypstr else None
 
     def rescore_candidates(self, hypothesis: str) -> list[str]:
-        """Grammar sentences within RESCORE_MAX_EDITS words of ``hypothesis``, closest first."""
+        """Grammar sentences within RESCORE_MAX_EDITS words of ``hypothesis``: closest first, and among
+        equally close ones those that complete the hypothesis (the usual failure is a cut-off end)."""
         words = hypothesis.split()
-        scored = sorted((word_edit_distance(words, sentence_words), sentence)
+        scored = sorted((word_edit_distance(words, sentence_words), sentence_words[:len(words)] != words, sentence)
                         for sentence, sentence_words in self._sentences.items())
-        return [s for d, s in scored if d <= RESCORE_MAX_EDITS][:RESCORE_MAX_CANDIDATES]
+        return [s for d, _, s in scored if d <= RESCORE_MAX_EDITS][:RESCORE_MAX_CANDIDATES]
+
+    def _complete(self, text: str, grammar: str) -> bool:
+        if grammar == "command":
+            return self.language.parse(text) is not None
+        return bool(text)
 
     def recognize_detailed(self, samples: np.ndarray, grammar: str = "command") -> tuple[str, bool]:
-        """The text and whether grammar rescoring replaced the first-pass hypothesis."""
+        """The text and whether grammar rescoring replaced the decoders' hypothesis."""
         if samples.size == 0:
             return "", False
-        text, _ = self._decode(samples, None if self.free else grammar)
-        if not self.rescore or grammar != "command" or self.language.parse(text) is not None:
+        if self.free:
+            return self._decode(self.decoders[0], samples, None), False
+        text = ""
+        for decoder in self.decoders:
+            text = self._decode(decoder, samples, grammar)
+            if self._complete(text, grammar):
+                return text, False
+        if not self.rescore or grammar != "command":
             return text, False
         best, best_score = text, None
         for candidate in self.rescore_candidates(text):
@@ -298,7 +322,11 @@ def make_recognizer(backend: str, language: CommandLanguage, vosk_model: str | P
 
 def recognize_file(recognizer: Recognizer, language: CommandLanguage, path: str | Path) -> Recognition:
     """Load a WAV (any rate / channels), decode it and parse the text."""
-    samples = load_speech(path)
+    return recognize_samples(recognizer, language, load_speech(path))
+
+
+def recognize_samples(recognizer: Recognizer, language: CommandLanguage, samples: np.ndarray) -> Recognition:
+    """Decode 16 kHz mono int16 samples and parse the text."""
     start = time.perf_counter()
     if isinstance(recognizer, PocketsphinxRecognizer):
         text, rescored = recognizer.recognize_detailed(samples)
@@ -346,8 +374,11 @@ class ListeningGate:
 
 
 def segment_utterances(frames: Iterable[bytes], gate: ListeningGate | None = None,
-                       vad_mode: int = 2, window: float = 0.3) -> Iterator[np.ndarray]:
+                       vad_mode: int = 3, window: float = 0.3) -> Iterator[np.ndarray]:
     """Cut a 16 kHz int16 stream into utterances with pocketsphinx's VAD endpointer.
+
+    ``vad_mode`` 3 is the most aggressive: with the lower modes a little background noise after the
+    first word kept the endpointer "in speech" for ever.
 
     ``frames`` may come in any sizes; they are re-cut to the endpointer's frame size. Audio that
     arrives while ``gate`` is closed is dropped (and ends an utterance in progress).
