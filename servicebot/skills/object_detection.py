@@ -280,29 +280,85 @@ def detect_in_frame(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrin
     return located
 
 
-def _detect_region(region: Region, hsv, depth, intrinsics, catalog, up, recognizer, min_points,
-                   erode_pixels) -> Detection | None:
-    # Work on the region's bounding box (plus a margin for the erosion): much less to compute than the frame.
+@dataclass(frozen=True)
+class RegionCloud:
+    """A colour region's 3D evidence: its image window, its trusted points (eroded mask, depth outliers
+    dropped, thinned to ``MAX_FIT_POINTS``) and all finite points of its un-eroded mask."""
+
+    rows: slice
+    cols: slice
+    points: np.ndarray
+    silhouette: np.ndarray
+
+
+def region_cloud(region: Region, depth: np.ndarray, intrinsics: CameraIntrinsics,
+                 erode_pixels: int = 2) -> RegionCloud:
+    """Back-project only the region's bounding box (plus a margin for the erosion) and pick its points."""
     x, y, w, h = region.bbox
     x0, y0 = max(x - 2, 0), max(y - 2, 0)
     x1, y1 = min(x + w + 2, depth.shape[1]), min(y + h + 2, depth.shape[0])
     rows, cols = slice(y0, y1), slice(x0, x1)
-    crop_cloud, crop_mask = window_cloud(depth, intrinsics, x0, y0, x1, y1), region.mask[rows, cols]
-    points = region_points(crop_cloud, crop_mask, erode_pixels)
-    if len(points) < min_points:
-        return None
+    cloud, mask = window_cloud(depth, intrinsics, x0, y0, x1, y1), region.mask[rows, cols]
+    points = region_points(cloud, mask, erode_pixels)
     if len(points) > MAX_FIT_POINTS:  # a near object has many more points than the fits need
         points = points[::int(np.ceil(len(points) / MAX_FIT_POINTS))]
+    return RegionCloud(rows, cols, points, masked_points(cloud, mask))
+
+
+def features_of_region(region: Region, hsv: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics,
+                       up: np.ndarray, erode_pixels: int = 2, cloud: RegionCloud | None = None) -> np.ndarray | None:
+    """The recognizer's feature vector of a colour region, exactly as detection computes it (None when the
+    region has too few points with depth). Training data must come from this function too."""
+    cloud = region_cloud(region, depth, intrinsics, erode_pixels) if cloud is None else cloud
+    if len(cloud.points) < 3:
+        return None
+    return region_features(hsv[cloud.rows, cloud.cols], region.mask[cloud.rows, cloud.cols], cloud.points,
+                           _unit(np.asarray(up, dtype=float)), intrinsics.fx)
+
+
+def region_training_samples(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics,
+                            catalog: Mapping[str, object], up: np.ndarray, truth: np.ndarray,
+                            names_by_id: Mapping[int, str], none_label: str = "none", min_area: int = 40,
+                            min_points: int = 20, purity: float = 0.6) -> tuple[list[np.ndarray], list[str]]:
+    """Features and labels of every colour region of a rendered frame, for :func:`train_recognizer`.
+
+    ``truth`` is the renderer's per-pixel object id (PyBullet's segmentation mask, or any id image) and
+    ``names_by_id`` maps the ids of catalog objects to their names. A region is labelled with the object
+    covering most of its pixels, or ``none_label`` when that is no catalog object (a distractor of the same
+    colour) or when no object covers at least ``purity`` of it.
+    """
+    hsv = bgr_to_hsv(bgr)
+    features, labels = [], []
+    for colour_name in catalog:
+        mask = clean_mask(hsv_mask(hsv, catalog[colour_name].hsv_ranges))
+        for region in connected_regions(mask, colour_name, min_area):
+            cloud = region_cloud(region, depth, intrinsics)
+            if len(cloud.points) < min_points:
+                continue
+            ids, counts = np.unique(truth[region.mask], return_counts=True)
+            best = int(np.argmax(counts))
+            name = names_by_id.get(int(ids[best]), none_label)
+            if counts[best] < purity * region.area:
+                name = none_label
+            features.append(features_of_region(region, hsv, depth, intrinsics, up, cloud=cloud))
+            labels.append(name)
+    return features, labels
+
+
+def _detect_region(region: Region, hsv, depth, intrinsics, catalog, up, recognizer, min_points,
+                   erode_pixels) -> Detection | None:
+    cloud = region_cloud(region, depth, intrinsics, erode_pixels)
+    points = cloud.points
+    if len(points) < min_points:
+        return None
     shape = analyze_shape(points, up)
     label, confidence = region.label, None
     if recognizer is not None:
-        label, confidence = recognizer.classify(region_features(hsv[rows, cols], crop_mask, points, up,
-                                                                intrinsics.fx))
+        label, confidence = recognizer.classify(features_of_region(region, hsv, depth, intrinsics, up, cloud=cloud))
         if label not in catalog:
             return None  # the network says this region is none of the catalog's objects
     object_type = catalog[label]
-    position, pose = estimate_center(points, object_type, up, shape, masked_points(crop_cloud, crop_mask),
-                                     region.touches_border)
+    position, pose = estimate_center(points, object_type, up, shape, cloud.silhouette, region.touches_border)
     if confidence is None:
         confidence = size_confidence(shape, object_type, pose)
         if region.touches_border:

@@ -6,10 +6,8 @@ import pytest
 
 from servicebot.house import ASSETS, load_catalog
 from servicebot.skills.camera import CameraIntrinsics
-from servicebot.skills.color_segmentation import bgr_to_hsv
-from servicebot.skills.object_detection import detect_in_frame, detect_objects, up_in_camera
-from servicebot.skills.point_cloud import organized_cloud, region_points
-from servicebot.skills.recognizer import region_features, train_recognizer
+from servicebot.skills.object_detection import detect_in_frame, detect_objects, region_training_samples, up_in_camera
+from servicebot.skills.recognizer import train_recognizer
 
 from synthetic_scene import Cylinder, Sphere, Table, camera_frame_point, look_at, render
 
@@ -96,11 +94,10 @@ def test_recognizer_rejects_an_orange_ball_that_colour_alone_calls_a_drink():
     features, names = [], []
     for seed in range(8):
         T, _, bgr, depth, labels = scene(seed)
-        hsv, cloud = bgr_to_hsv(bgr), organized_cloud(depth, K)
-        for index, name in ((0, "drink"), (1, "none")):
-            mask = labels == index
-            features.append(region_features(hsv, mask, region_points(cloud, mask), up_of(T), K.fx))
-            names.append(name)
+        f, n = region_training_samples(bgr, depth, K, CATALOG, up_of(T), labels, {0: "drink"})
+        features += f
+        names += n
+    assert sorted(names) == ["drink"] * 8 + ["none"] * 8  # the ball is a region of the drink's colour
     recognizer, _ = train_recognizer(np.array(features), names, hidden=8, epochs=150, seed=0)
 
     T, shapes, bgr, depth, _ = scene(50)
@@ -121,3 +118,16 @@ def test_detect_in_frame_gives_base_and_map_positions():
     assert np.linalg.norm(det.position_base - np.array(can.center)) < 0.01
     x, y, z = can.center
     assert np.linalg.norm(det.position_map - np.array([3.0 - y, 1.0 + x, z])) < 0.01
+
+
+def test_can_cut_by_the_bottom_border_still_located_from_its_top():
+    """Only the top and a sliver of side are in view (the head looks too far): standing, centre from the top."""
+    can = drink_at(0.7, 0.0)
+    T = look_at((0.0, 0.0, 1.35), (1.5, 0.0, 0.95))
+    bgr, depth, labels = render(K, T, [can], TABLE)
+    rows = np.nonzero((labels == 0).any(axis=1))[0]
+    assert rows.max() == K.height - 1  # the can leaves the image at the bottom
+    (det,) = detect_objects(bgr, depth, K, CATALOG, up=up_of(T))
+    assert det.touches_border and det.pose == "standing"
+    assert det.shape.height < 0.5 * DRINK.height  # the size check alone would call it something else
+    assert np.linalg.norm(det.position - camera_frame_point(T, can.center)) < 0.01
