@@ -17,7 +17,7 @@ without any model:
 * Labels: four fingers extended on a hand held up (wrist to middle knuckle within 60 degrees of image
   up; a hand hanging by the side or resting on a knee is not a gesture) -> ``open_palm``; index and middle only -> ``victory``; index only ->
   ``pointing`` (with its direction in the image, from the index knuckle to the tip); four fingers
-  curled with the thumb extended -> ``thumbs_up`` / ``thumbs_down`` when the thumb points within 50
+  curled with the thumb extended -> ``thumbs_up`` / ``thumbs_down`` when the thumb points within 60
   degrees of image up / down (a sideways thumb is ``none``); four fingers curled and the thumb folded
   -> ``fist``; anything else -> ``none``.
 
@@ -49,7 +49,7 @@ EXTENDED_MAX_BEND = 60.0  # degrees, summed over a finger's three joints
 CURLED_MIN_BEND = 100.0
 THUMB_MAX_BEND = 50.0  # summed over the thumb's MCP and IP joints
 THUMB_MIN_REACH = 0.6  # thumb tip to index knuckle, in palm lengths
-THUMB_VERTICAL_TOLERANCE = 50.0  # degrees from straight up / down
+THUMB_VERTICAL_TOLERANCE = 60.0  # degrees from straight up / down
 OPEN_PALM_TOLERANCE = 60.0  # degrees the held-up hand may lean from straight up
 
 MEDIAPIPE_FIX = ("reinstall it with the set-up script: rm .venv/.servicebot-installed && bin/servicebot "
