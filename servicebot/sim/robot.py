@@ -49,6 +49,7 @@ class Robot:
         self._arm_torque = {"left": np.zeros(7), "right": np.zeros(7)}
         self._cmd = np.zeros(2)  # commanded (v, w)
         self._vel = np.zeros(2)  # rate-limited (v, w) being applied
+        self._base_idle = False
         # Start pose and arms at rest.
         for name, value in zip(GROUPS["base"], start):
             p.resetJointState(self.body, self.joint_index[name], value, physicsClientId=client)
@@ -99,6 +100,12 @@ class Robot:
 
     def apply_base(self, dt: float) -> None:
         """Called every physics step: ramp towards the command, then drive along the heading."""
+        if not self._cmd.any() and not self._vel.any():
+            if self._base_idle:
+                return  # already told the motors to hold still
+            self._base_idle = True
+        else:
+            self._base_idle = False
         step = np.array([self.limits.a_max, self.limits.alpha_max]) * dt
         self._vel = self._vel + np.clip(self._cmd - self._vel, -step, step)
         yaw = p.getJointState(self.body, self.joint_index["base_yaw"], physicsClientId=self.client)[0]

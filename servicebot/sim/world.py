@@ -75,6 +75,8 @@ class SimWorld:
         self.noise = noise or SensorNoise()
         self.rng = np.random.default_rng(seed)
         self.client = self._connect(gui)
+        # Disconnect when closed or collected, exactly once (client ids are reused: never disconnect twice).
+        self._finalizer = weakref.finalize(self, _disconnect, self.client)
         self.renderer = "tiny"
         with quiet_c_output():
             egl = renderer in ("auto", "egl") and not gui and EglRenderer.load(self.client) is not None
@@ -103,7 +105,7 @@ class SimWorld:
         self._contact_every = max(1, round(1.0 / (30.0 * self.TIMESTEP)))
         self._touching: set[tuple[int, int]] = set()
         self.collision_log: list[Collision] = []
-        weakref.finalize(self, _disconnect, self.client)
+        self._step_hooks: list = []
         # Let objects settle on their surfaces before time starts.
         for _ in range(60):
             p.stepSimulation(physicsClientId=self.client)
@@ -242,12 +244,19 @@ class SimWorld:
         """Advance physics by ``steps`` (default 1) or ``seconds``; sensors refresh at their own rates."""
         n = steps if steps is not None else (round(seconds / self.TIMESTEP) if seconds is not None else 1)
         for _ in range(n):
+            for hook in self._step_hooks:
+                hook(self.TIMESTEP)
             self.robot.apply_base(self.TIMESTEP)
             self.robot.apply_arm_torques()
             p.stepSimulation(physicsClientId=self.client)
             self.clock.tick()
             self._update_sensors()
         return self.sensors
+
+    def add_step_hook(self, hook):
+        """Call ``hook(dt)`` before every physics step (controllers that must run at 240 Hz)."""
+        self._step_hooks.append(hook)
+        return lambda: self._step_hooks.remove(hook) if hook in self._step_hooks else None
 
     def raw_step(self) -> None:
         """One bare stepSimulation with no actuators or sensors (the benchmark's baseline)."""
@@ -288,7 +297,7 @@ class SimWorld:
         return self._static_box(box, color, f"furniture:{name}")
 
     def close(self) -> None:
-        _disconnect(self.client)
+        self._finalizer()
 
     def __enter__(self) -> "SimWorld":
         return self

@@ -98,3 +98,18 @@ def test_gui_starts_on_a_virtual_display():
                              "0.5", "--json"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
     assert json.loads(result.stdout.strip().splitlines()[-1])["sim_time_s"] > 0.4
+
+
+def test_tree_prints_and_draws_a_task(tmp_path):
+    task = tmp_path / "t.yaml"
+    task.write_text("task: t\nroot: {sequence: [{say: {text: hi}}, {wait: {seconds: 1}}]}\n")
+    result = servicebot("tree", str(task), "--out", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    assert "Say" in result.stdout and "Wait" in result.stdout
+    assert (tmp_path / "out" / "t.dot").is_file()
+
+
+def test_run_with_a_bad_task_is_one_line(tmp_path):
+    task = tmp_path / "t.yaml"
+    task.write_text("task: t\nroot: {sing: {text: hi}}\n")
+    assert_user_error(servicebot("run", str(task)), "unknown behaviour 'sing'", "did you mean 'say'")

@@ -1,0 +1,156 @@
+"""Run a task in the simulated house: build the world and the tree, tick, record, score, report.
+
+The loop is the classic one: the simulator advances a fixed slice of sim time (``tick_period``, 20 Hz
+by default), then the tree is ticked once. Behaviours see only the robot interface; the scorer alone
+reads ground truth, after (and while) the mission runs, to decide success.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import py_trees
+from py_trees.common import Status
+
+from servicebot.behaviors.context import MissionContext
+from servicebot.behaviors.task_file import Task
+from servicebot.scenario import Scenario
+
+
+@dataclass
+class RunOptions:
+    gui: bool = False
+    record: Path | None = None  # .rrd path; default runs/<stamp>/mission.rrd
+    run_dir: Path | None = None
+    time_limit: float = 300.0  # sim seconds
+    tick_period: float = 0.05
+    status_line: bool = True  # a live line on stderr
+    services: dict[str, Any] = field(default_factory=dict)  # extra or replacement services (tests)
+    speak: bool = True
+
+
+@dataclass
+class MissionReport:
+    task: str
+    success: bool
+    sim_time_s: float
+    wall_time_s: float
+    failure: str | None
+    events: list[dict]
+    recording: str
+    tree_status: str = ""
+    checks: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {"task": self.task, "success": self.success, "sim_time_s": round(self.sim_time_s, 3),
+                "wall_time_s": round(self.wall_time_s, 3), "failure": self.failure, "events": self.events,
+                "recording": self.recording, "checks": self.checks}
+
+
+def new_run_dir(base: Path = Path("runs")) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    path = base / stamp
+    n = 1
+    while path.exists():
+        n += 1
+        path = base / f"{stamp}-{n}"
+    path.mkdir(parents=True)
+    return path
+
+
+def tip_name(root: py_trees.behaviour.Behaviour) -> str:
+    tip = root.tip()
+    return tip.name if tip is not None else root.name
+
+
+class MissionRunner:
+    """One mission: ``MissionRunner(task, scenario, options).run() -> MissionReport``."""
+
+    def __init__(self, task: Task, scenario: Scenario, options: RunOptions | None = None,
+                 expect: list[dict] | None = None):
+        self.task, self.scenario = task, scenario
+        self.options = options or RunOptions()
+        self.expect = expect
+
+    def run(self) -> MissionReport:
+        from servicebot.recording import Recorder
+        from servicebot.sim.interface import RobotInterface
+        from servicebot.sim.scoring import Scorer
+        from servicebot.sim.world import SimWorld
+
+        opts = self.options
+        run_dir = opts.run_dir or new_run_dir()
+        run_dir.mkdir(parents=True, exist_ok=True)
+        recording = opts.record or run_dir / "mission.rrd"
+        wall = time.perf_counter()
+        world = SimWorld(self.scenario.house, seed=self.scenario.seed, gui=opts.gui, noise=self.scenario.noise)
+        services: dict[str, Any] = {}
+        try:
+            robot = RobotInterface(world)
+            context = MissionContext(self.scenario.house, clock=lambda: world.time, robot=robot, services=services)
+            services.update(self._default_services(context, run_dir))
+            services.update(opts.services)
+            recorder = Recorder(recording, world, self.scenario.house)
+            context.listeners.append(recorder.log_event)
+            services["recorder"] = recorder
+            root = self.task.build(context)
+            tree = py_trees.trees.BehaviourTree(root)
+            tree.setup(timeout=15)
+            scorer = Scorer(world, self.scenario.house)
+            context.event("start", task=self.task.name, seed=self.scenario.seed)
+            status = Status.RUNNING
+            last_line = 0.0
+            while world.time < opts.time_limit:
+                tree.tick()
+                recorder.log_tick(root, world.time)
+                scorer.observe(context)
+                status = root.status
+                if status in (Status.SUCCESS, Status.FAILURE):
+                    break
+                world.step(seconds=opts.tick_period)
+                if opts.status_line and time.perf_counter() - last_line > 0.2:
+                    last_line = time.perf_counter()
+                    self._status(f"[{world.time:7.1f} s sim] {tip_name(root)}")
+            if opts.status_line:
+                self._status("", end="\n")
+            failure = None
+            if status == Status.RUNNING:
+                failure = f"time limit of {opts.time_limit:g} s sim time reached during {tip_name(root)}"
+                root.stop(Status.INVALID)
+            elif status == Status.FAILURE:
+                failure = context.last_failure or f"{tip_name(root)} failed"
+            checks = scorer.judge(self.expect if self.expect is not None else [], context)
+            success = status == Status.SUCCESS and all(c["ok"] for c in checks.values())
+            if status == Status.SUCCESS and not success:
+                failure = "; ".join(f"{k}: {c['detail']}" for k, c in checks.items() if not c["ok"])
+            context.event("end", success=success, failure=failure)
+            report = MissionReport(self.task.name, success, world.time, time.perf_counter() - wall, failure,
+                                   [e.as_dict() for e in context.events], str(recording),
+                                   py_trees.display.unicode_tree(root, show_status=True), checks)
+            recorder.close()
+            (run_dir / "report.json").write_text(json.dumps(report.as_dict(), indent=2))
+            return report
+        finally:
+            speaker = services.get("speaker")
+            if speaker is not None and hasattr(speaker, "close"):
+                speaker.wait(10)
+                speaker.close()
+            world.close()
+
+    def _default_services(self, context: MissionContext, run_dir: Path) -> dict[str, Any]:
+        services: dict[str, Any] = {}
+        if self.options.speak:
+            from servicebot.hri.speech_out import EspeakSpeaker
+
+            services["speaker"] = EspeakSpeaker(run_dir, play=False)
+        return services
+
+    @staticmethod
+    def _status(text: str, end: str = "") -> None:
+        if sys.stderr.isatty():
+            sys.stderr.write("\r\033[K" + text + end)
+            sys.stderr.flush()

@@ -1,0 +1,143 @@
+"""Mission recordings for rerun (`servicebot replay FILE.rrd` opens them).
+
+Everything goes on the ``sim_time`` timeline:
+
+- ``world/house``: walls and furniture as boxes (once), ``map/occupancy``: the occupancy grid image
+- ``world/robot/truth`` and ``world/robot/estimate``: the true pose against the robot's estimate
+- ``world/scan``: laser hits placed with the estimated pose; ``world/particles`` when a filter runs
+- ``world/path/planned`` and ``world/path/smoothed``, ``world/objects/<name>`` detections
+- ``camera/rgb``, ``camera/depth``, ``camera/segmentation`` for the frames perception looked at
+- ``joints/<name>`` scalars, ``tree``: the behaviour tree with each node's status at each tick
+- ``speech/out`` and ``speech/in`` as text, ``events`` as a text log
+
+The recorder is tooling, like the scorer: it may show ground truth next to the robot's belief, and it
+never feeds anything back to the robot.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import py_trees
+import rerun as rr
+
+from servicebot.house import House, occupancy_map
+
+#: rerun-sdk is pinned (pyproject): recordings are promised readable only by the next rerun version.
+JOINT_LOG_PERIOD = 0.2  # s of sim time between joint-state samples
+
+
+def _z_quaternion(yaw: float) -> list[float]:
+    return [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
+
+
+class Recorder:
+    def __init__(self, path: str | Path, world, house: House):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.world = world
+        self.stream = rr.RecordingStream("servicebot")
+        self.stream.save(str(self.path))
+        self._last_tree = ""
+        self._last_joints = -1.0
+        self._last_scan = -1.0
+        self._log_house(house)
+
+    def _time(self, t: float | None = None) -> None:
+        self.stream.set_time("sim_time", duration=self.world.time if t is None else t)
+
+    def _log_house(self, house: House) -> None:
+        self._time(0.0)
+        boxes = [(b.center, b.size, b.yaw) for b in house.walls] + [(f.box.center, f.box.size, f.box.yaw)
+                                                                    for f in house.furniture]
+        self.stream.log("world/house", rr.Boxes3D(
+            centers=[[c[0], c[1], s[2] / 2] for c, s, _ in boxes], half_sizes=[[s[0] / 2, s[1] / 2, s[2] / 2]
+                                                                             for _, s, _ in boxes],
+            quaternions=[_z_quaternion(y) for _, _, y in boxes], colors=[[200, 200, 190]] * len(boxes)), static=True)
+        grid = occupancy_map(house)
+        image = np.full(grid.shape, 128, dtype=np.uint8)
+        image[grid.data == 0] = 255
+        image[grid.data == 100] = 0
+        self.stream.log("map/occupancy", rr.Image(np.flipud(image)), static=True)
+        names = list(house.locations)
+        self.stream.log("world/locations", rr.Points3D([[*house.locations[n].pose[:2], 0.02] for n in names],
+                                                       labels=names, radii=0.05, colors=[[60, 120, 220]]),
+                        static=True)
+
+    # --- per tick -----------------------------------------------------------------------------------
+    def log_tick(self, root: py_trees.behaviour.Behaviour, t: float, truth_pose: np.ndarray | None = None,
+                 estimate: np.ndarray | None = None) -> None:
+        self._time(t)
+        tree = py_trees.display.unicode_tree(root, show_status=True)
+        if tree != self._last_tree:
+            self._last_tree = tree
+            self.stream.log("tree", rr.TextDocument(tree))
+        truth_pose = self.world.robot.base_pose() if truth_pose is None else truth_pose
+        self.log_pose("world/robot/truth", truth_pose, [40, 180, 60])
+        if estimate is not None:
+            self.log_pose("world/robot/estimate", estimate, [230, 120, 30])
+        scan = self.world.sensors.scan
+        if scan is not None and scan.stamp != self._last_scan:
+            self._last_scan = scan.stamp
+            pose = estimate if estimate is not None else truth_pose
+            pts = scan.points()
+            c, s = math.cos(pose[2]), math.sin(pose[2])
+            world_pts = pts @ np.array([[c, s], [-s, c]]) + pose[:2]
+            self.stream.log("world/scan", rr.Points3D(np.c_[world_pts, np.full(len(world_pts), 0.44)],
+                                                      radii=0.02, colors=[[220, 40, 40]]))
+        if t - self._last_joints >= JOINT_LOG_PERIOD:
+            self._last_joints = t
+            joints = self.world.robot.joint_state(t)
+            for name, q in zip(joints.names, joints.position):
+                self.stream.log(f"joints/{name}", rr.Scalars(float(q)))
+
+    def log_pose(self, entity: str, pose: np.ndarray, color: list[int]) -> None:
+        x, y, yaw = (float(v) for v in pose[:3])
+        self.stream.log(entity, rr.Arrows3D(origins=[[x, y, 0.05]], vectors=[[0.4 * math.cos(yaw),
+                                                                             0.4 * math.sin(yaw), 0.0]],
+                                            colors=[color]))
+
+    # --- what behaviours and skills report ----------------------------------------------------------
+    def log_event(self, event: Any) -> None:
+        self._time(event.time)
+        detail = ", ".join(f"{k}={v}" for k, v in event.data.items())
+        self.stream.log("events", rr.TextLog(f"{event.kind}: {detail}"))
+        if event.kind == "say":
+            self.stream.log("speech/out", rr.TextLog(str(event.data.get("text", ""))))
+        elif event.kind == "heard":
+            self.stream.log("speech/in", rr.TextLog(str(event.data.get("text", ""))))
+
+    def log_path(self, name: str, points: np.ndarray, color: list[int]) -> None:
+        self._time()
+        pts = np.asarray(points, dtype=float)
+        self.stream.log(f"world/path/{name}", rr.LineStrips3D([np.c_[pts, np.full(len(pts), 0.03)]],
+                                                              colors=[color], radii=0.02))
+
+    def log_particles(self, particles: np.ndarray) -> None:
+        self._time()
+        p = np.asarray(particles)
+        self.stream.log("world/particles", rr.Points3D(np.c_[p[:, :2], np.full(len(p), 0.01)], radii=0.015,
+                                                       colors=[[150, 80, 200]]))
+
+    def log_camera(self, rgb: np.ndarray, depth: np.ndarray | None = None, segmentation: np.ndarray | None = None):
+        self._time()
+        self.stream.log("camera/rgb", rr.Image(rgb))
+        if depth is not None:
+            self.stream.log("camera/depth", rr.DepthImage(depth, meter=1.0))
+        if segmentation is not None:
+            self.stream.log("camera/segmentation", rr.SegmentationImage(segmentation.astype(np.uint16)))
+
+    def log_detection(self, name: str, position: np.ndarray) -> None:
+        self._time()
+        self.stream.log(f"world/objects/{name}", rr.Points3D([position], radii=0.04, labels=[name],
+                                                             colors=[[250, 200, 0]]))
+
+    def log_contacts(self, contacts: list[str]) -> None:
+        self._time()
+        self.stream.log("gripper/contacts", rr.TextLog(", ".join(contacts) or "none"))
+
+    def close(self) -> None:
+        self.stream.flush()
+        self.stream.disconnect()

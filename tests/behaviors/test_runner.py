@@ -1,0 +1,59 @@
+"""A real mission in the simulator: the runner ticks the tree, records with rerun and scores by ground truth."""
+from __future__ import annotations
+
+import json
+import textwrap
+
+import pytest
+
+from servicebot.behaviors.runner import MissionRunner, RunOptions
+from servicebot.behaviors.task_file import load_task
+from servicebot.scenario import Scenario
+
+pytestmark = pytest.mark.sim
+
+
+def entity_paths(rrd):
+    from rerun.chunk import RrdReader
+
+    return {chunk.entity_path for chunk in RrdReader(str(rrd)).stream().to_chunks()}
+
+
+def test_small_mission_runs_records_and_scores(tmp_path, house):
+    path = tmp_path / "task.yaml"
+    path.write_text(textwrap.dedent("""
+        task: back_and_look
+        root:
+          sequence:
+            - say: {text: "Backing up"}
+            - parallel:
+                policy: all
+                children:
+                  - back_up: {distance: 0.5}
+                  - move_head: {pan: 0.4, tilt: -0.5}
+            - wait: {seconds: 0.5}
+        """))
+    task = load_task(path, house)
+    scenario = Scenario(house, seed=1)
+    start = house.start
+    expect = [{"no_wall_collisions": {}}]
+    report = MissionRunner(task, scenario, RunOptions(run_dir=tmp_path / "run", time_limit=30), expect).run()
+    assert report.success, report.failure
+    assert 1.5 < report.sim_time_s < 10
+    assert [e["kind"] for e in report.events][:2] == ["start", "say"]
+    assert (tmp_path / "run" / "say_0001.wav").stat().st_size > 1000
+    saved = json.loads((tmp_path / "run" / "report.json").read_text())
+    assert set(saved) >= {"task", "success", "sim_time_s", "wall_time_s", "failure", "events", "recording"}
+    paths = entity_paths(report.recording)
+    for expected in ("/world/house", "/map/occupancy", "/world/robot/truth", "/world/scan", "/tree", "/events",
+                     "/speech/out", "/joints/la_1"):
+        assert expected in paths, (expected, sorted(paths))
+    assert start is not None
+
+
+def test_time_limit_is_a_reported_failure(tmp_path, house):
+    path = tmp_path / "task.yaml"
+    path.write_text("task: forever\nroot: {wait: {seconds: 100}}\n")
+    report = MissionRunner(load_task(path, house), Scenario(house, seed=0),
+                           RunOptions(run_dir=tmp_path / "run", time_limit=2, speak=False)).run()
+    assert not report.success and "time limit" in report.failure and "Wait" in report.failure
