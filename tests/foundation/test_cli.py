@@ -111,5 +111,5 @@ def test_tree_prints_and_draws_a_task(tmp_path):
 
 def test_run_with_a_bad_task_is_one_line(tmp_path):
     task = tmp_path / "t.yaml"
-    task.write_text("task: t\nroot: {sing: {text: hi}}\n")
-    assert_user_error(servicebot("run", str(task)), "unknown behaviour 'sing'", "did you mean 'say'")
+    task.write_text("task: t\nroot: {sayy: {text: hi}}\n")
+    assert_user_error(servicebot("run", str(task)), "unknown behaviour 'sayy'", "did you mean 'say'")
