@@ -33,7 +33,7 @@ class Scenario:
 
 
 #: Top-level keys reserved for the mission runner; this module passes them through untouched.
-MISSION_KEYS = ("task", "params", "command", "wav", "expect", "time_limit", "events")
+MISSION_KEYS = ("task", "params", "command", "wav", "expect", "time_limit", "outcome", "events")
 
 
 def default_scenario(seed: int = 0, house_file: str | Path = DEFAULT_HOUSE) -> Scenario:
