@@ -2,7 +2,9 @@
 
 The pipeline:
 
-1. :func:`~servicebot.skills.color_segmentation.segment_catalog` finds the regions of every catalog colour;
+1. colour segmentation finds the regions of every catalog colour, and a region spanning two objects at
+   different depths (a same-coloured thing in front of another) is split by 3D clustering
+   (:func:`split_region_by_depth`);
 2. the depth image becomes an organised point cloud, and each region's trustworthy points (eroded mask,
    depth outliers removed, :func:`~servicebot.skills.point_cloud.region_points`) are its *visible surface*;
 3. PCA of these points (:func:`~servicebot.skills.shape_analysis.analyze_shape`) gives pose and size;
@@ -37,7 +39,7 @@ import numpy as np
 
 from servicebot.skills.camera import CameraIntrinsics
 from servicebot.skills.color_segmentation import Region, bgr_to_hsv, clean_mask, connected_regions, hsv_mask
-from servicebot.skills.plane_fitting import ransac_plane
+from servicebot.skills.plane_fitting import euclidean_clusters, ransac_plane
 from servicebot.skills.point_cloud import (masked_points, organized_cloud, region_points, to_base_and_map,
                                            window_cloud)
 from servicebot.skills.recognizer import Recognizer, region_features
@@ -230,6 +232,41 @@ def size_confidence(shape: ShapeEstimate, object_type, pose: str, tolerance: flo
     return float(np.exp(-np.sum(log_ratios ** 2) / (2 * tolerance ** 2)))
 
 
+def split_region_by_depth(region: Region, depth: np.ndarray, intrinsics: CameraIntrinsics,
+                          tolerance: float = 0.006, min_area: int = 40) -> list[Region]:
+    """Split a colour region that covers several objects at different depths (two orange things, one in
+    front of the other) into one region per 3D cluster of its points.
+
+    Cheap first test: if no two neighbouring pixels of the region differ in depth by more than 4
+    ``tolerance``, the region is one surface and is returned as it is. Otherwise its points are grouped by
+    Euclidean clustering (:func:`~servicebot.skills.plane_fitting.euclidean_clusters`, voxels of side
+    ``tolerance``: gaps below it always join, gaps above ``2 sqrt(3)`` of it always split). Pixels without
+    depth are dropped from the pieces; pieces under ``min_area`` pixels are dropped.
+    """
+    x, y, w, h = region.bbox
+    rows, cols = slice(y, y + h), slice(x, x + w)
+    window = depth[rows, cols].astype(float)
+    valid = region.mask[rows, cols] & np.isfinite(window) & (window > 0)
+    jump = 4 * tolerance
+    horizontal = valid[:, 1:] & valid[:, :-1] & (np.abs(np.diff(window, axis=1)) > jump)
+    vertical = valid[1:, :] & valid[:-1, :] & (np.abs(np.diff(window, axis=0)) > jump)
+    if not (horizontal.any() or vertical.any()):
+        return [region]
+    cloud = window_cloud(depth, intrinsics, x, y, x + w, y + h)
+    pixel_rows, pixel_cols = np.nonzero(valid)
+    clusters = euclidean_clusters(cloud[pixel_rows, pixel_cols], tolerance, min_points=min_area)
+    if len(clusters) <= 1:
+        return [region]
+    pieces = []
+    for members in clusters:
+        r, c = pixel_rows[members] + y, pixel_cols[members] + x
+        mask = np.zeros(region.mask.shape, dtype=bool)
+        mask[r, c] = True
+        bbox = (int(c.min()), int(r.min()), int(c.max() - c.min() + 1), int(r.max() - r.min() + 1))
+        pieces.append(Region(region.label, len(members), (float(c.mean() + 0.5), float(r.mean() + 0.5)), bbox, mask))
+    return pieces
+
+
 def detect_objects(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics, catalog: Mapping[str, object],
                    up: np.ndarray | None = None, recognizer: Recognizer | None = None,
                    names: list[str] | None = None, min_area: int = 40, min_points: int = 20,
@@ -254,7 +291,7 @@ def detect_objects(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrins
     detections: list[Detection] = []
     for colour_name in selected:
         mask = clean_mask(hsv_mask(hsv, catalog[colour_name].hsv_ranges))
-        for region in connected_regions(mask, colour_name, min_area):
+        for region in _depth_separated_regions(mask, colour_name, depth, intrinsics, min_area):
             detection = _detect_region(region, hsv, depth, intrinsics, catalog, up, recognizer, min_points,
                                        erode_pixels)
             if detection is not None and detection.confidence >= min_confidence:
@@ -331,7 +368,7 @@ def region_training_samples(bgr: np.ndarray, depth: np.ndarray, intrinsics: Came
     features, labels = [], []
     for colour_name in catalog:
         mask = clean_mask(hsv_mask(hsv, catalog[colour_name].hsv_ranges))
-        for region in connected_regions(mask, colour_name, min_area):
+        for region in _depth_separated_regions(mask, colour_name, depth, intrinsics, min_area):
             cloud = region_cloud(region, depth, intrinsics)
             if len(cloud.points) < min_points:
                 continue
@@ -343,6 +380,13 @@ def region_training_samples(bgr: np.ndarray, depth: np.ndarray, intrinsics: Came
             features.append(features_of_region(region, hsv, depth, intrinsics, up, cloud=cloud))
             labels.append(name)
     return features, labels
+
+
+def _depth_separated_regions(mask, label, depth, intrinsics, min_area) -> list[Region]:
+    regions = []
+    for region in connected_regions(mask, label, min_area):
+        regions += split_region_by_depth(region, depth, intrinsics, min_area=min_area)
+    return regions
 
 
 def _detect_region(region: Region, hsv, depth, intrinsics, catalog, up, recognizer, min_points,

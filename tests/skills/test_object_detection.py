@@ -131,3 +131,27 @@ def test_can_cut_by_the_bottom_border_still_located_from_its_top():
     assert det.touches_border and det.pose == "standing"
     assert det.shape.height < 0.5 * DRINK.height  # the size check alone would call it something else
     assert np.linalg.norm(det.position - camera_frame_point(T, can.center)) < 0.01
+
+
+def test_same_colour_objects_overlapping_in_the_image_are_split_by_depth():
+    """An orange ball in front of the drink makes one orange region; depth splits it in two."""
+    from servicebot.skills.color_segmentation import segment_color
+    from servicebot.skills.object_detection import split_region_by_depth
+
+    can = drink_at(1.0, 0.0)
+    ball = Sphere((0.85, 0.04, TABLE.z + 0.05), 0.05, DRINK.color)
+    T = look_at((0.0, 0.0, 1.35), (1.0, 0.0, 0.8))
+    bgr, depth, labels = render(K, T, [can, ball], TABLE)
+    (merged,) = segment_color(bgr, DRINK.hsv_ranges, "drink")
+    assert (labels[merged.mask] == 0).any() and (labels[merged.mask] == 1).any()
+    pieces = split_region_by_depth(merged, depth, K)
+    assert len(pieces) == 2
+    for piece in pieces:
+        ids, counts = np.unique(labels[piece.mask], return_counts=True)
+        assert counts.max() >= 0.98 * piece.area  # each piece is one object
+    found = detect_objects(bgr, depth, K, CATALOG, up=up_of(T), min_confidence=0.0)
+    best = min(found, key=lambda d: np.linalg.norm(d.position - camera_frame_point(T, can.center)))
+    assert np.linalg.norm(best.position - camera_frame_point(T, can.center)) < 0.01
+    bgr_alone, depth_alone, _ = render(K, T, [can], TABLE)
+    (region,) = segment_color(bgr_alone, DRINK.hsv_ranges)
+    assert split_region_by_depth(region, depth_alone, K) == [region]  # one object: left as it is
