@@ -20,3 +20,8 @@ root:
         - place_on: {place: low table}
     - say: {text: "Here is your {object}"}
     - navigate_to: {location: home}
+expect:
+  - any_of:
+      - object_held_out: {object: "{object}"}
+      - object_on: {object: "{object}", place: low table}
+  - no_wall_collisions: {}

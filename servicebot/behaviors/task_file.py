@@ -124,7 +124,7 @@ class _TaskReader:
 
     def expectations(self, raw: Any, path: Path, values: dict, at: str) -> list[dict]:
         """The scorer's conditions, with parameters substituted (checked by name here, by the scorer later)."""
-        known = ("robot_at", "object_on", "object_lifted", "object_held_out", "no_wall_collisions")
+        known = ("robot_at", "object_on", "object_lifted", "object_held_out", "no_wall_collisions", "any_of")
         if not isinstance(raw, list):
             raise UserError(f"{at}: expect: expected a list of conditions like '- robot_at: {{location: home}}'")
         out = []
@@ -132,6 +132,9 @@ class _TaskReader:
             if not isinstance(condition, dict) or len(condition) != 1 or next(iter(condition)) not in known:
                 raise UserError(f"{at}: expect[{i}]: expected one of {', '.join(known)}, got {condition!r}")
             (kind, args), = condition.items()
+            if kind == "any_of":
+                out.append({kind: self.expectations(args, path, values, f"{at}: expect[{i}].any_of")})
+                continue
             out.append({kind: {k: self.substitute(v, values, f"{at}: expect[{i}].{k}") for k, v in (args or {}).items()}})
         return out
 

@@ -3,12 +3,13 @@
 A task's ``expect`` list holds conditions, each a one-key mapping:
 
 - ``robot_at: {location: kitchen, within_m: 0.1, within_deg: 5}``
-- ``object_on: {object: drink, place: kitchen counter, within_m: 0.1}``: at rest, upright, on that surface
-  (within ``within_m`` of its usable area)
+- ``object_on: {object: drink, place: kitchen counter, within_m: 0.1}`` (or ``location: kitchen``, meaning the
+  surface it faces): at rest, upright, on that surface (within ``within_m`` of its usable area)
 - ``object_lifted: {object: drink, height_m: 0.05, held_s: 2}``: lifted that high off its surface and held
   that long while touching both fingers of one gripper
 - ``object_held_out: {object: drink}``: held in a gripper, in front of the robot at a person's hand height
 - ``no_wall_collisions: {}``
+- ``any_of: [conditions]``: one of them holds
 
 The robot's beliefs never enter here; only the simulator's truth does.
 """
@@ -69,14 +70,20 @@ class Scorer:
     def judge(self, expect: list[dict], context=None) -> dict[str, dict[str, Any]]:
         results: dict[str, dict[str, Any]] = {}
         for i, condition in enumerate(expect):
-            (kind, args), = condition.items()
-            args = args or {}
-            check = getattr(self, f"_check_{kind}", None)
-            if check is None:
-                raise ValueError(f"unknown expectation '{kind}'")
-            ok, detail = check(**args)
+            kind = next(iter(condition))
+            ok, detail = self.check(condition)
             results[f"{i}:{kind}"] = {"ok": bool(ok), "detail": detail}
         return results
+
+    def check(self, condition: dict) -> tuple[bool, str]:
+        (kind, args), = condition.items()
+        if kind == "any_of":  # e.g. handed over, or put on the table beside the person
+            outcomes = [self.check(c) for c in args]
+            return any(ok for ok, _ in outcomes), " | ".join(d for _, d in outcomes)
+        check = getattr(self, f"_check_{kind}", None)
+        if check is None:
+            raise ValueError(f"unknown expectation '{kind}'")
+        return check(**(args or {}))
 
     def _check_robot_at(self, location: str, within_m: float = 0.1, within_deg: float = 5.0):
         goal = self.house.location(location).pose
@@ -86,7 +93,12 @@ class Scorer:
         ok = dist <= within_m and heading <= within_deg
         return ok, f"{dist:.3f} m and {heading:.1f} deg from {location}"
 
-    def _check_object_on(self, object: str, place: str, within_m: float = 0.1):  # noqa: A002
+    def _check_object_on(self, object: str, place: str | None = None, location: str | None = None,  # noqa: A002
+                         within_m: float = 0.1):
+        if place is None:  # the surface the location faces
+            place = self.house.location(location).place
+            if place is None:
+                return False, f"location '{location}' faces no surface to put things on"
         surface = self.house.place(place)
         pos, _ = self.truth.object_pose(object)
         lin, ang = self.truth.object_velocity(object)
