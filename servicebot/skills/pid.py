@@ -12,7 +12,9 @@ The course's law on the error e = q_d - q of every joint, at a fixed control per
 - Anti-windup, three mechanisms: the integral term Ki sum(e) dt is clamped to +-i_limit (N m); while the
   output is saturated in the direction the error pushes, the integral is not advanced (conditional
   integration), so it does not wind up while the motor is at its limit; and it only integrates within
-  ``integral_zone`` rad of the set point (integral separation), so a long move does not charge it.
+  ``integral_zone`` rad of the set point or while the error is not already shrinking fast (integral
+  separation), so a move does not charge it. Without feed-forward this makes the integral remove a large
+  gravity offset in a few seconds rather than one: the feed-forward is meant to carry the load.
 - The output is saturated at the joint's effort limit from the URDF.
 
 ``TrackingError`` accumulates RMS and maximum error per joint. ``PendulumJoint`` is a one-joint plant
@@ -93,7 +95,7 @@ class JointPID:
     """One PID per named joint, updated every ``dt`` seconds; all arrays follow ``joint_names``."""
 
     def __init__(self, joint_names: Sequence[str], gains: Mapping[str, PIDGains], effort_limits: Sequence[float],
-                 dt: float, integral_zone: float | None = 0.02):
+                 dt: float, integral_zone: float | None = 0.02, settle_rate: float = 1.0):
         missing = [n for n in joint_names if n not in gains]
         if missing:
             raise KeyError(f"no PID gains for joints {missing}; add them to {DEFAULT_GAINS.name}")
@@ -105,6 +107,7 @@ class JointPID:
         self.effort = np.asarray(effort_limits, dtype=float)
         self.dt = float(dt)
         self.integral_zone = integral_zone
+        self.settle_rate = settle_rate
         self.reset()
 
     def reset(self) -> None:
@@ -137,10 +140,14 @@ class JointPID:
         self.previous_error = e
         ff = np.zeros_like(e) if feedforward is None else np.asarray(feedforward, dtype=float)
 
-        # Integral separation: only integrate close to the set point, so a large move does not charge the
-        # integral (which would overshoot and creep back slowly); near it the integral removes what the
-        # feed-forward got wrong.
-        near = np.ones_like(e, dtype=bool) if self.integral_zone is None else np.abs(e) < self.integral_zone
+        # Integral separation: integrate only close to the set point or while the error is not already
+        # shrinking quickly (d|e|/dt > -settle_rate |e|). A move towards the set point then does not charge
+        # the integral (which would overshoot and creep back slowly), while a steady offset of any size (a
+        # feed-forward that got the load wrong) is still integrated away.
+        if self.integral_zone is None:
+            near = np.ones_like(e, dtype=bool)
+        else:
+            near = (np.abs(e) < self.integral_zone) | (e * de >= -self.settle_rate * e * e)
         integral = np.where(near, self.integral + e * self.dt, self.integral)
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = np.where(self.ki > 0, self.i_limit / self.ki, 0.0)

@@ -149,7 +149,7 @@ def straight_line_poses(start: np.ndarray, end_position: Sequence[float], step: 
     start = np.asarray(start, dtype=float)
     end_position = np.asarray(end_position, dtype=float)
     length = float(np.linalg.norm(end_position - start[:3, 3]))
-    count = max(1, int(math.ceil(length / step)))
+    count = max(1, int(math.ceil(length / step - 1e-9)))
     poses = []
     for k in range(count + 1):
         pose = start.copy()
