@@ -120,7 +120,7 @@ def hough_lines(edges: np.ndarray, votes: int = 80, rho_step: float = 1.0,
                 theta_step: float = np.pi / 180) -> list[Line]:
     """Lines through at least ``votes`` edge pixels, strongest first (``cv2.HoughLines``)."""
     found = cv2.HoughLines(edges, rho_step, theta_step, votes)
-    return [] if found is None else [Line(float(r), float(t)) for r, t in found[:, 0]]
+    return [] if found is None else [Line(float(r), float(t)) for r, t in found.reshape(-1, 2)]
 
 
 def hough_segments(edges: np.ndarray, votes: int = 50, min_length: float = 30, max_gap: float = 5) -> list[Segment]:
@@ -128,7 +128,7 @@ def hough_segments(edges: np.ndarray, votes: int = 50, min_length: float = 30, m
     found = cv2.HoughLinesP(edges, 1.0, np.pi / 180, votes, minLineLength=min_length, maxLineGap=max_gap)
     if found is None:
         return []
-    return [Segment((float(x1), float(y1)), (float(x2), float(y2))) for x1, y1, x2, y2 in found[:, 0]]
+    return [Segment((float(x1), float(y1)), (float(x2), float(y2))) for x1, y1, x2, y2 in found.reshape(-1, 4)]
 
 
 def hough_circles(image: np.ndarray, min_radius: int, max_radius: int, min_distance: float | None = None,
@@ -149,7 +149,7 @@ def hough_circles(image: np.ndarray, min_radius: int, max_radius: int, min_dista
     if found is None:
         return []
     # OpenCV's centres are in pixel-index coordinates; ours put pixel centres at integer + 0.5.
-    circles = [Circle((float(u) + 0.5, float(v) + 0.5), float(r)) for u, v, r in found[0]]
+    circles = [Circle((float(u) + 0.5, float(v) + 0.5), float(r)) for u, v, r in found.reshape(-1, 3)]
     return circles if max_circles is None else circles[:max_circles]
 
 

@@ -10,8 +10,9 @@ The pipeline:
 3. PCA of these points (:func:`~servicebot.skills.shape_analysis.analyze_shape`) gives pose and size;
 4. the object's centre is estimated from the visible surface and the catalog's shape (below);
 5. a label and a confidence: from the optional neural :class:`~servicebot.skills.recognizer.Recognizer`,
-   or else from how well the measured size matches the catalog's (a region cut by the image border gets
-   at least ``BORDER_CONFIDENCE``: its size cannot be checked, and a search can centre it and look again).
+   or else from how well the measured size matches the catalog's (a region cut by the image border or
+   hidden in part by something in front, :func:`is_occluded`, gets at least ``PARTIAL_CONFIDENCE``: its size
+   cannot be checked, and a search can centre it and look again).
 
 **Why the surface centroid is not the object's centre.** A camera sees only the near side of an object, so
 the mean of its points lies in front of the centre, toward the camera. For a cylinder of radius r seen from
@@ -20,21 +21,26 @@ the side, points spread evenly across the image width sit on average ``(pi/4) r`
 centimetres. So the centre is corrected toward the axis along the viewing ray, by fitting the catalog's
 known radius to the surface instead of guessing the offset:
 
-* **cylinder**: the axis direction is "up" for a standing can (the catalog height along up tells standing
-  from lying) or the horizontal main PCA axis for a lying one. Projected on the plane across the axis, the
-  side points lie on a circle of the known radius; Gauss-Newton on ``|q_i - c| - r`` (started at the
-  surface centroid moved by ``r`` along the viewing ray) finds the axis, with a trimmed refit to drop top-cap
-  points inside the circle. Along the axis, a standing can's centre is half its height below its top.
+* **cylinder**: the axis direction is "up" for a standing can or the horizontal main PCA axis for a lying
+  one (standing when the points are taller along up than halfway between the catalog's height and
+  diameter, or when they show no length at all, as a can whose side is hidden). Projected on the plane
+  across the axis, the side points lie on a circle of the known radius and the top-cap points inside it;
+  Gauss-Newton on ``|q_i - c| - r`` for side points and ``max(0, |q_i - c| - r)`` for cap points (started
+  at the surface centroid moved by ``r`` along the viewing ray), with a trimmed refit, finds the axis.
+  Along the axis, a standing can's centre is half its height below its top (taken from the un-eroded mask's
+  points that lie on the fitted can, so erosion does not shave the top off).
 * **sphere**: the same fit in 3D with the known radius.
-* **box** (or unknown shape): the surface centroid moved along the viewing ray by half the box's depth.
+* **box** (or unknown shape): the surface centroid moved along the viewing ray by half its smaller side.
 
-On clean synthetic frames at 0.6-1.5 m this lands within a few millimetres of the true centre.
+On synthetic frames at 0.6-1.5 m (1 mm depth noise) and on PyBullet renders this lands within a few
+millimetres of the true centre, where the surface centroid is about 3 cm off.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from typing import Mapping
 
+import cv2
 import numpy as np
 
 from servicebot.skills.camera import CameraIntrinsics
@@ -47,8 +53,8 @@ from servicebot.skills.shape_analysis import ShapeEstimate, analyze_shape
 
 #: Regions with more trusted points are thinned (every k-th point) before PCA and the model fits.
 MAX_FIT_POINTS = 2500
-#: Confidence floor of a colour region cut by the image border (without a recognizer).
-BORDER_CONFIDENCE = 0.25
+#: Confidence floor of a colour region cut by the image border or occluded (without a recognizer).
+PARTIAL_CONFIDENCE = 0.25
 #: In the optical frame (y down), image-up: the fallback "up" when nothing better is known.
 IMAGE_UP = np.array([0.0, -1.0, 0.0])
 
@@ -69,6 +75,7 @@ class Detection:
     point_count: int
     touches_border: bool
     mask: np.ndarray  # boolean (H, W)
+    occluded: bool = False  # something in front hides part of it
     position_base: np.ndarray | None = None  # the centre in the base frame, when T_base_camera was given
     position_map: np.ndarray | None = None  # ... and in the map frame, when T_map_base was given too
 
@@ -149,20 +156,17 @@ CAP_BAND = 0.006
 
 
 def cylinder_center(points: np.ndarray, radius: float, height: float, up: np.ndarray, shape: ShapeEstimate,
-                    silhouette_points: np.ndarray | None = None, cut: bool = False) -> tuple[np.ndarray, str]:
+                    silhouette_points: np.ndarray | None = None) -> tuple[np.ndarray, str]:
     """Centre of a cylinder of known size from its visible surface points; also "standing" or "lying".
 
     ``points`` are the trusted (eroded-mask) surface points that fit the axis. ``silhouette_points``, all the
     points of the un-eroded mask, locate the top of a standing can: erosion would shave a few millimetres
     off it, and points that do not lie on the fitted cylinder (background seen past the rim) are ignored.
-    ``cut``: the region touches the image border, so its measured height may be short.
     """
     up = _unit(np.asarray(up, dtype=float))
-    # Tall along up: standing. Otherwise lying only if it also shows a length along a horizontal axis (a
-    # short round patch is the top of a standing can whose side is hidden) and, when the image border cuts
-    # it, PCA does not see it upright.
-    standing = (shape.height > (height + 2 * radius) / 2 or shape.length < 2 * radius * 1.3
-                or (cut and shape.pose == "standing"))
+    # A standing can is never wider across up than its diameter, whatever part of it is hidden; a lying one
+    # is as wide as it is long (unless seen end-on, when it is also short along up).
+    standing = shape.width <= 2 * radius * 1.3 or shape.height > (height + 2 * radius) / 2
     if standing:
         axis = up
     else:
@@ -208,10 +212,10 @@ def box_center(points: np.ndarray, size: tuple[float, float, float]) -> np.ndarr
 
 
 def estimate_center(points: np.ndarray, object_type, up: np.ndarray, shape: ShapeEstimate,
-                    silhouette_points: np.ndarray | None = None, cut: bool = False) -> tuple[np.ndarray, str]:
+                    silhouette_points: np.ndarray | None = None) -> tuple[np.ndarray, str]:
     """The object's centre (camera frame) from its visible surface and its catalog type; and its pose."""
     if object_type.shape == "cylinder":
-        return cylinder_center(points, object_type.radius, object_type.height, up, shape, silhouette_points, cut)
+        return cylinder_center(points, object_type.radius, object_type.height, up, shape, silhouette_points)
     if object_type.shape == "sphere":
         return sphere_center(points, object_type.radius), "round"
     return box_center(points, object_type.size), shape.pose
@@ -224,12 +228,40 @@ def size_confidence(shape: ShapeEstimate, object_type, pose: str, tolerance: flo
         # Seen from above only part of a sphere's height is visible; its width always is.
         return float(np.exp(-np.log(max(shape.width, 1e-3) / (2 * object_type.radius)) ** 2 / (2 * tolerance ** 2)))
     if object_type.shape == "cylinder" and pose == "lying":
-        expected = (2 * object_type.radius, sz)  # height across, width along the lying axis
+        # Seen from above a lying can shows between its upper half (r) and all of its diameter (2 r) along
+        # up; its width is its length along the axis.
+        expected = (1.5 * object_type.radius, sz)
     else:
         expected = (sz, max(sx, sy))
     measured = (max(shape.height, 1e-3), max(shape.width, 1e-3))
     log_ratios = np.log(np.array(measured) / np.array(expected))
     return float(np.exp(-np.sum(log_ratios ** 2) / (2 * tolerance ** 2)))
+
+
+def is_occluded(region: Region, depth: np.ndarray, ring_pixels: int = 2, margin: float = 0.02,
+                min_fraction: float = 0.05) -> bool:
+    """Whether something in front hides part of the region: at least ``min_fraction`` of the pixels just
+    outside its outline are closer to the camera than the region's nearest points (minus ``margin``).
+
+    An occluded object, like one cut by the image border, shows less than its size, so neither its height
+    nor the size check can be trusted.
+    """
+    x, y, w, h = region.bbox
+    y0, x0 = max(y - ring_pixels, 0), max(x - ring_pixels, 0)
+    y1, x1 = min(y + h + ring_pixels, depth.shape[0]), min(x + w + ring_pixels, depth.shape[1])
+    mask = region.mask[y0:y1, x0:x1]
+    window = depth[y0:y1, x0:x1]
+    inside = window[mask & (window > 0)]
+    if len(inside) == 0:
+        return False
+    kernel = np.ones((2 * ring_pixels + 1, 2 * ring_pixels + 1), np.uint8)
+    ring = cv2.dilate(mask.astype(np.uint8), kernel).astype(bool) & ~mask
+    around = window[ring]
+    valid = around > 0
+    if not valid.any():
+        return False
+    in_front = around[valid] < np.percentile(inside, 5) - margin
+    return bool(in_front.mean() >= min_fraction)
 
 
 def split_region_by_depth(region: Region, depth: np.ndarray, intrinsics: CameraIntrinsics,
@@ -402,12 +434,14 @@ def _detect_region(region: Region, hsv, depth, intrinsics, catalog, up, recogniz
         if label not in catalog:
             return None  # the network says this region is none of the catalog's objects
     object_type = catalog[label]
-    position, pose = estimate_center(points, object_type, up, shape, cloud.silhouette, region.touches_border)
+    occluded = is_occluded(region, depth)
+    partial = region.touches_border or occluded
+    position, pose = estimate_center(points, object_type, up, shape, cloud.silhouette)
     if confidence is None:
         confidence = size_confidence(shape, object_type, pose)
-        if region.touches_border:
-            # Part of the object may be outside the frame, so its size proves little either way: report it
-            # with a modest confidence (BORDER_CONFIDENCE at least) so a search can centre it and look again.
-            confidence = max(0.8 * confidence, BORDER_CONFIDENCE)
+        if partial:
+            # Part of the object is outside the frame or hidden, so its size proves little either way: report
+            # it with a modest confidence (PARTIAL_CONFIDENCE at least) so a search can look again.
+            confidence = max(0.8 * confidence, PARTIAL_CONFIDENCE)
     return Detection(label, confidence, region.centroid, region.bbox, region.area, position, points.mean(axis=0),
-                     pose, shape, len(points), region.touches_border, region.mask)
+                     pose, shape, len(points), region.touches_border, region.mask, occluded=occluded)

@@ -82,3 +82,16 @@ def test_hough_finds_a_drawn_line():
     assert lines
     assert lines[0].theta == pytest.approx(np.pi / 2, abs=0.02)
     assert lines[0].rho == pytest.approx(150, abs=1.0)
+
+
+def test_hough_segments_of_a_drawn_segment():
+    from servicebot.skills.edges import hough_segments
+
+    image = np.zeros((200, 200), dtype=np.uint8)
+    cv2.line(image, (30, 40), (170, 110), 255, 1)
+    segments = hough_segments(image, votes=30, min_length=60, max_gap=3)
+    assert segments
+    longest = max(segments, key=lambda s: s.length)
+    assert longest.length == pytest.approx(np.hypot(140, 70), rel=0.1)
+    slope = (longest.end[1] - longest.start[1]) / (longest.end[0] - longest.start[0])
+    assert slope == pytest.approx(0.5, abs=0.03)

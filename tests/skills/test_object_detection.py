@@ -155,3 +155,20 @@ def test_same_colour_objects_overlapping_in_the_image_are_split_by_depth():
     bgr_alone, depth_alone, _ = render(K, T, [can], TABLE)
     (region,) = segment_color(bgr_alone, DRINK.hsv_ranges)
     assert split_region_by_depth(region, depth_alone, K) == [region]  # one object: left as it is
+
+
+def test_drink_half_hidden_behind_a_box_is_occluded_standing_and_located():
+    from synthetic_scene import Block
+
+    can = drink_at(1.0, 0.0)
+    box = Block((0.82, 0.0, TABLE.z + 0.07), (0.04, 0.12, 0.14), (0.25, 0.3, 0.7))  # blue, in front
+    T = look_at((0.0, 0.0, 1.2), (1.0, 0.0, 0.8))
+    bgr, depth, labels = render(K, T, [can, box], TABLE)
+    alone = render(K, T, [can], TABLE)[2]
+    assert (labels == 0).sum() < 0.7 * (alone == 0).sum()  # a good part of the can is hidden
+    (det,) = detect_objects(bgr, depth, K, CATALOG, up=up_of(T))
+    assert det.occluded and not det.touches_border
+    assert det.pose == "standing"
+    assert np.linalg.norm(det.position - camera_frame_point(T, can.center)) < 0.01
+    (clear,) = detect_objects(*render(K, T, [can], TABLE)[:2], K, CATALOG, up=up_of(T))
+    assert not clear.occluded
