@@ -24,11 +24,14 @@ class OccupancyGridMapper:
 
     def __init__(self, shape: tuple[int, int], resolution: float, origin: tuple[float, float],
                  l_occ: float = 0.85, l_free: float = -0.4, l_min: float = -4.0, l_max: float = 4.0,
-                 max_range: float = 10.0, sensor_offset: float = 0.17):
+                 max_range: float = 10.0, sensor_offset: float = 0.17, hit_depth: float | None = None):
         self.log_odds = np.zeros(shape, dtype=np.float32)
         self.resolution, self.origin = resolution, (float(origin[0]), float(origin[1]))
         self.l_occ, self.l_free, self.l_min, self.l_max = l_occ, l_free, l_min, l_max
         self.max_range, self.sensor_offset = max_range, sensor_offset
+        # A return lies on the obstacle's surface, and range noise puts half the raw end points in front of
+        # it: the occupied evidence goes a quarter cell behind the measured point.
+        self.hit_depth = resolution / 4 if hit_depth is None else hit_depth
 
     @classmethod
     def like(cls, grid: GridMap, **kwargs) -> "OccupancyGridMapper":
@@ -60,7 +63,7 @@ class OccupancyGridMapper:
         along = samples[None, :] < stop[:, None]
         points = origin + samples[None, :, None] * direction[:, None, :]
         free_cells = np.unique(self._cells(points[along]))
-        hit_cells = np.unique(self._cells(origin + ranges[hit, None] * direction[hit]))
+        hit_cells = np.unique(self._cells(origin + (ranges[hit, None] + self.hit_depth) * direction[hit]))
         free_cells = np.setdiff1d(free_cells[free_cells >= 0], hit_cells)
         flat = self.log_odds.ravel()
         flat[free_cells] += self.l_free

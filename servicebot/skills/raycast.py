@@ -63,6 +63,7 @@ class RayCaster:
         field, width = self.step_cells, self.cols + 2
         high_x, high_y = np.float32(self.cols + 1), np.float32(self.rows + 1)
         limit = np.float32(self.max_range / res)
+        half_fine = np.float32(self.fine_step / res / 2)
         while active.size:
             # np.clip sends far-away points onto the pad ring (value -1: left the map).
             c = np.clip(px + t * dx, 0, high_x).astype(np.int32)
@@ -70,7 +71,8 @@ class RayCaster:
             step = field[r * width + c]
             stop = step <= 0
             hit = step == 0
-            ranges[active[hit]] = t[hit] * res
+            # The ray entered the cell within the last fine step: report the middle of that step.
+            ranges[active[hit]] = np.maximum(t[hit] - half_fine, 0) * res
             t += step
             stop |= t > limit
             if stop.any():
