@@ -38,6 +38,10 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 import yaml
 
+# Sampled-loop stability with the torque held over dt (semi-implicit Euler, as PyBullet): the derivative
+# alone is stable for Kd dt / I < 2 and the proportional for Kp dt^2 / I < 4; keep a margin of 2 and more.
+MAX_KD_RATIO = 1.0
+MAX_KP_RATIO = 0.5
 DEFAULT_GAINS = Path(__file__).resolve().parents[2] / "assets" / "robot" / "pid_gains.yaml"
 
 
@@ -47,10 +51,12 @@ class PIDGains:
     ki: float
     kd: float
     i_limit: float      # N m: bound on |Ki sum(e) dt|
+    min_inertia: float = 0.0     # kg m^2, the lightest load of the joint ...
+    design_inertia: float = 0.0  # ... and the heavy one the gains were designed for (see JointPID.update)
 
 
 def load_gains(path: str | Path = DEFAULT_GAINS) -> dict[str, PIDGains]:
-    """Per-joint gains from the YAML file ``joints: {name: {kp, ki, kd, i_limit}}``."""
+    """Per-joint gains from the YAML ``joints: {name: {kp, ki, kd, i_limit[, min_inertia, design_inertia]}}``."""
     path = Path(path)
     data = yaml.safe_load(path.read_text()) or {}
     joints = data.get("joints")
@@ -60,7 +66,8 @@ def load_gains(path: str | Path = DEFAULT_GAINS) -> dict[str, PIDGains]:
     for name, values in joints.items():
         try:
             gains[name] = PIDGains(float(values["kp"]), float(values["ki"]), float(values["kd"]),
-                                   float(values["i_limit"]))
+                                   float(values["i_limit"]), float(values.get("min_inertia", 0.0)),
+                                   float(values.get("design_inertia", 0.0)))
         except (KeyError, TypeError, ValueError) as error:
             raise ValueError(f"{path}: joints.{name}: expected numbers kp, ki, kd, i_limit ({error})") from None
     return gains
@@ -104,6 +111,8 @@ class JointPID:
         self.ki = np.array([gains[n].ki for n in joint_names])
         self.kd = np.array([gains[n].kd for n in joint_names])
         self.i_limit = np.array([gains[n].i_limit for n in joint_names])
+        self.min_inertia = np.array([gains[n].min_inertia for n in joint_names])
+        self.design_inertia = np.array([gains[n].design_inertia for n in joint_names])
         self.effort = np.asarray(effort_limits, dtype=float)
         self.dt = float(dt)
         self.integral_zone = integral_zone
@@ -121,14 +130,39 @@ class JointPID:
         """Ki sum(e) dt, N m (bounded by i_limit)."""
         return self.ki * self.integral
 
+    def _effective_gains(self, inertia: Sequence[float] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Kp, Ki, Kd) after the sampled-loop stability caps (see ``update``)."""
+        kp, ki, kd = self.kp, self.ki, self.kd
+        if inertia is not None:
+            now = np.asarray(inertia, dtype=float)
+            kd = np.minimum(kd, MAX_KD_RATIO * now / self.dt)
+            kp = np.minimum(kp, MAX_KP_RATIO * now / self.dt ** 2)
+            return kp, ki, kd
+        known = self.min_inertia > 0
+        if not np.any(known):
+            return kp, ki, kd
+        # No inertia given: gains stable for the lightest load and still critically damped for the heavy
+        # design load (Kp <= Kd^2 / 4 I_design), so no pose oscillates; heavy poses answer more slowly.
+        kd_safe = np.minimum(kd, MAX_KD_RATIO * self.min_inertia / self.dt)
+        kp_safe = np.minimum(kp, MAX_KP_RATIO * self.min_inertia / self.dt ** 2)
+        heavy = self.design_inertia > 0
+        kp_safe = np.where(heavy & (kd_safe < kd), np.minimum(kp_safe, kd_safe ** 2 / (4 * np.where(heavy, self.design_inertia, 1.0))), kp_safe)
+        ratio = np.where(kp > 0, kp_safe / np.where(kp > 0, kp, 1.0), 1.0)
+        # Ki = Kp omega / 10 with omega ~ sqrt(Kp / I): the integral slows down with the PD (ratio^1.5).
+        return (np.where(known, kp_safe, kp), np.where(known, ki * ratio ** 1.5, ki), np.where(known, kd_safe, kd))
+
     def update(self, q_desired: Sequence[float], q: Sequence[float], qd: Sequence[float] | None = None,
                qd_desired: Sequence[float] | None = None, feedforward: Sequence[float] | None = None,
-               gain_scale: Sequence[float] | None = None) -> np.ndarray:
+               inertia: Sequence[float] | None = None) -> np.ndarray:
         """Torques for this control period (saturated at the effort limits).
 
-        ``gain_scale`` (optional, per joint) multiplies the PID part: pass I(q) / I_design, the inertia the
-        joint sees now over the one the gains were designed for, to keep the response the same in every
-        pose of the arm (gain scheduling); the default is the fixed gains of the config file.
+        ``inertia`` (optional, kg m^2 per joint) is the inertia each joint sees now: the diagonal M_ii(q) of
+        the joint-space mass matrix (PyBullet calculateMassMatrix, or joint_load.rigid_joint_load). With it
+        Kd and Kp are capped at ``MAX_KD_RATIO`` I / dt and ``MAX_KP_RATIO`` I / dt^2, the sampled-loop
+        stability limits, so a joint whose load becomes light (la_3 with the elbow straight: 50 times less
+        inertia than with it bent) stays stable with gains designed for a heavier pose. Without it the
+        gains fall back to ones stable for the joint's ``min_inertia`` and critically damped for its
+        ``design_inertia`` (gains file): no pose oscillates, but heavy poses of la_1 / la_3 answer in seconds.
         """
         e = np.asarray(q_desired, dtype=float) - np.asarray(q, dtype=float)
         if qd is not None:
@@ -152,8 +186,8 @@ class JointPID:
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = np.where(self.ki > 0, self.i_limit / self.ki, 0.0)
         integral = np.clip(integral, -bound, bound)
-        scale = 1.0 if gain_scale is None else np.asarray(gain_scale, dtype=float)
-        raw = ff + scale * (self.kp * e + self.ki * integral + self.kd * de)
+        kp, ki, kd = self._effective_gains(inertia)
+        raw = ff + kp * e + ki * integral + kd * de
         tau = np.clip(raw, -self.effort, self.effort)
         # Conditional integration: where the output is saturated and the error pushes further into the
         # saturation, keep the old integral.
@@ -235,10 +269,13 @@ class StepResponse:
 
 def step_response(controller: JointPID, plant: PendulumJoint, target: float, duration: float = 3.0,
                   feedforward: Callable[[float], float] | None = None, use_velocity: bool = True,
-                  band: float | None = None, steady_window: float = 0.5, substeps: int = 1) -> StepResponse:
+                  band: float | None = None, steady_window: float = 0.5, substeps: int = 1,
+                  inertia: Sequence[float] | None = None) -> StepResponse:
     """Run one joint from plant.q to ``target`` and measure the response.
 
-    ``band`` (rad) is the settling band, by default 2 % of the step but at least 0.002 rad.
+    ``band`` (rad) is the settling band, by default 2 % of the step but at least 0.002 rad. ``plant`` is
+    anything with ``q``, ``qd`` and ``step(tau, dt, substeps)`` (a simulator joint can be wrapped so);
+    ``inertia`` is passed on to JointPID.update.
     """
     dt = controller.dt
     start = plant.q
@@ -251,7 +288,7 @@ def step_response(controller: JointPID, plant: PendulumJoint, target: float, dur
     max_torque = 0.0
     for k in range(steps):
         ff = [feedforward(plant.q)] if feedforward is not None else None
-        tau = controller.update([target], [plant.q], [plant.qd] if use_velocity else None, None, ff)[0]
+        tau = controller.update([target], [plant.q], [plant.qd] if use_velocity else None, None, ff, inertia)[0]
         max_torque = max(max_torque, abs(tau))
         plant.step(tau, dt, substeps)
         positions[k + 1] = plant.q

@@ -97,18 +97,39 @@ def test_gains_file_covers_arms_and_head():
             assert g.kp > 0 and g.ki >= 0 and g.kd >= 0 and g.i_limit > 0
 
 
-def test_gains_from_file_settle_every_arm_joint_under_gravity():
+@pytest.mark.parametrize("pose", [[-0.6, 0.0, 0.0, 1.8, 0.0, 0.6, 0.0], [0.0] * 7, [0.5, 1.2, -1.0, 0.3, 1.5, -1.0, 2.0]])
+def test_gains_from_file_settle_every_arm_joint_under_gravity(pose):
+    # prepare pose, hanging straight down (la_3 then carries 1/50 of its prepare-pose inertia), and another
     tree = load_robot()
     gains = load_gains()
-    pose = dict(zip(GROUPS["left_arm"], [-0.6, 0.0, 0.0, 1.8, 0.0, 0.6, 0.0]))
+    pose = dict(zip(GROUPS["left_arm"], pose))
     for name in GROUPS["left_arm"]:
         load = rigid_joint_load(tree, name, pose)
         plant = PendulumJoint(load.inertia, load.damping, q=pose[name], gravity_function=load.gravity_torque)
         pid = JointPID([name], gains, [load.effort], DT)
-        response = step_response(pid, plant, pose[name] + 0.2, 2.0, feedforward=load.gravity_torque)
+        response = step_response(pid, plant, pose[name] + 0.2, 2.0, feedforward=load.gravity_torque,
+                                 inertia=[load.inertia])
         assert response.overshoot <= 0.10, name
         assert response.settling_time <= 1.0, name
         assert response.steady_state_error <= 0.005, name
+
+
+def test_inertia_caps_keep_a_light_joint_stable():
+    # la_3 with the arm hanging: inertia 0.00116 kg m^2, while its gains were designed for 0.064. Uncapped,
+    # Kd dt / I = 3.145 / 240 / 0.00116 > 2: the sampled loop diverges into a limit cycle at the effort limit.
+    tree = load_robot()
+    gains = load_gains()["la_3"]
+    load = rigid_joint_load(tree, "la_3", {})
+    assert load.inertia < 0.002 and gains.kd * DT / load.inertia > 2
+    uncapped = PIDGains(gains.kp, gains.ki, gains.kd, gains.i_limit)
+    wild = step_response(JointPID(["la_3"], {"la_3": uncapped}, [6.0], DT),
+                         PendulumJoint(load.inertia, load.damping), 0.2, 2.0)
+    assert wild.settling_time == math.inf and wild.steady_state_error > 0.02 and wild.overshoot > 0.2
+    for inertia in ([load.inertia], None):     # the inertia from the caller, or the file's min_inertia fallback
+        calm = step_response(JointPID(["la_3"], {"la_3": gains}, [6.0], DT),
+                             PendulumJoint(load.inertia, load.damping), 0.2, 2.0, inertia=inertia)
+        assert calm.overshoot < 0.10
+        assert calm.steady_state_error < 0.005
 
 
 def test_gravity_torques_are_the_gradient_of_potential_energy():
