@@ -142,11 +142,30 @@ class MissionRunner:
             world.close()
 
     def _default_services(self, context: MissionContext, run_dir: Path) -> dict[str, Any]:
-        services: dict[str, Any] = {}
+        """Speaker, command language, gesture watcher, and the microphone when there is one.
+
+        Typed or recorded input (``--text`` / ``--wav``) comes in ``options.services["voice_input"]``
+        and replaces the microphone. Models (pocketsphinx, MediaPipe) load on first use only.
+        """
+        from servicebot.hri.commands import CommandLanguage
+        from servicebot.hri.gesture_input import GestureWatcher
+
+        services: dict[str, Any] = {"language": CommandLanguage.from_house(context.house),
+                                    "gestures": GestureWatcher()}
+        gate = None
+        if "voice_input" not in self.options.services:
+            from servicebot.hri.speech_in import microphone_available
+
+            if microphone_available():
+                from servicebot.hri.voice_input import MicrophoneVoiceInput
+
+                services["voice_input"] = MicrophoneVoiceInput(services["language"])
+                gate = services["voice_input"].gate
         if self.options.speak:
             from servicebot.hri.speech_out import EspeakSpeaker
 
-            services["speaker"] = EspeakSpeaker(run_dir, play=False)
+            # Heard through a microphone means spoken through the loudspeaker too (muting the microphone).
+            services["speaker"] = EspeakSpeaker(run_dir, play=None if gate is not None else False, gate=gate)
         return services
 
     @staticmethod

@@ -1,0 +1,53 @@
+"""Gesture recognition off the tick thread: hand a camera frame over, pick the result up on a later tick.
+
+MediaPipe takes 50-150 ms per 640 x 480 frame here and a second to load its models - too long for one
+tick of a 20 Hz behaviour tree. :class:`GestureWatcher` owns one worker thread; the MediaPipe graphs are
+made on that thread at the first frame (and so only in missions that look for gestures) and used only
+there. ``submit(rgb)`` returns a :class:`concurrent.futures.Future` of a
+:class:`~servicebot.hri.gestures.GestureResult` at once.
+
+The camera itself is read by the behaviour, on the tick thread (the simulator is not thread-safe);
+only the classification runs here.
+"""
+from __future__ import annotations
+
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Callable
+
+import numpy as np
+
+
+class GestureWatcher:
+    """One MediaPipe recognizer behind a single worker thread. ``factory`` makes the recognizer."""
+
+    def __init__(self, factory: Callable[[], object] | None = None):
+        self._factory = factory
+        self._recognizer = None
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="servicebot-gestures")
+        self.frames = 0
+
+    def _make(self):
+        if self._factory is not None:
+            return self._factory()
+        from servicebot.hri.gestures import GestureRecognizer
+
+        # One hand is enough to answer the robot, and the pose model doubles the time per frame.
+        return GestureRecognizer(max_hands=2, pose=False)
+
+    def _analyze(self, rgb: np.ndarray):
+        if self._recognizer is None:
+            self._recognizer = self._make()
+        self.frames += 1
+        return self._recognizer.analyze(rgb)
+
+    def submit(self, rgb: np.ndarray) -> Future:
+        """Classify one RGB frame in the worker; the future holds the GestureResult (or the error)."""
+        return self._worker.submit(self._analyze, np.array(rgb, copy=True))
+
+    def close(self) -> None:
+        def release() -> None:
+            if self._recognizer is not None and hasattr(self._recognizer, "close"):
+                self._recognizer.close()
+
+        self._worker.submit(release)
+        self._worker.shutdown(wait=True, cancel_futures=False)
