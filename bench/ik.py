@@ -28,6 +28,14 @@ def _check(chain, q, target) -> bool:
 
 
 def run(quick: bool = False, seed: int = 0) -> dict:
+    """The figures of issue 4, exactly: targets, success_rate, median_ms, pybullet_success_rate, pybullet_median_ms."""
+    figures = run_details(quick, seed)
+    return {key: figures[key] for key in
+            ("targets", "success_rate", "median_ms", "pybullet_success_rate", "pybullet_median_ms")}
+
+
+def run_details(quick: bool = False, seed: int = 0) -> dict:
+    """``run`` plus tail times, iterations, the success ratio and the FK agreement with PyBullet."""
     from servicebot.sim.pybullet_ik import PyBulletIK
 
     count = 50 if quick else 1000
@@ -76,4 +84,4 @@ if __name__ == "__main__":
     import json
     import sys
 
-    print(json.dumps(run(quick="--quick" in sys.argv)))
+    print(json.dumps(run_details(quick="--quick" in sys.argv)))

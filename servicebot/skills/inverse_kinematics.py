@@ -73,6 +73,7 @@ class IKSettings:
     max_damping: float = 0.01               # lambda at a singularity
     max_step: float = 0.6                   # rad, cap on the largest joint change per step
     null_space_gain: float = 0.1            # pull towards mid-range in the null space of the task
+    clamping_passes: int = 3                # re-solves with joints stopped at their limits per step
     orientation_weight: float = 0.4         # m per rad: scales the orientation rows against position rows
 
 
@@ -254,7 +255,7 @@ class NewtonRaphsonIK:
         fixed_step = np.zeros(n)
         residual = error
         gradient = self._limit_gradient(q)
-        for _ in range(3):
+        for _ in range(self.settings.clamping_passes):
             if free is None:
                 step, null = self.damped_pseudoinverse_step(task_jac, residual)
                 step = step + null @ gradient

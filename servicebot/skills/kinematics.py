@@ -432,7 +432,10 @@ class Chain:
         self._prismatic = (~revolute[:n]).astype(float)
         self._all_revolute = bool(revolute[:n].all())
         self._offsets_cache: dict[float, np.ndarray] = {}
-        self._continuous = np.array([t == "continuous" for t in self.types], dtype=bool)
+        # Angles are wrapped to (-pi, pi] for continuous joints and for revolute joints whose whole range lies
+        # within it (then q and q + 2 pi are the same pose and only one of them is inside the limits).
+        self._continuous = np.array([t == "continuous" or (t == "revolute" and lo >= -math.pi and hi <= math.pi)
+                                     for t, lo, hi in zip(self.types, self.lower, self.upper)], dtype=bool)
         self._any_continuous = bool(self._continuous.any())
 
     @property
@@ -445,11 +448,12 @@ class Chain:
         return np.array([t == "continuous" for t in self.types], dtype=bool)
 
     def clamp(self, q: np.ndarray) -> np.ndarray:
-        """Continuous joints wrapped to (-pi, pi], limited joints clamped to [lower, upper]."""
+        """Angles wrapped to (-pi, pi] (continuous joints, and revolute ones with limits inside it), then
+        clamped to [lower, upper]."""
         q = np.asarray(q, dtype=float)
         if self._any_continuous:
-            q = q.copy()
-            q[..., self._continuous] = wrap_angle(q[..., self._continuous])
+            # pi - ((pi - q) mod 2 pi) lies in (-pi, pi]
+            q = np.where(self._continuous, math.pi - np.mod(math.pi - q, 2 * math.pi), q)
         return np.minimum(np.maximum(q, self.lower), self.upper)
 
     def within_limits(self, q: np.ndarray, tolerance: float = 1e-9) -> bool:
@@ -465,13 +469,11 @@ class Chain:
             s = np.sin(q)[..., None, None]
             c = (1.0 - np.cos(q))[..., None, None]
             return self._a + s * self._ka + c * self._k2a
-        n = self.n
         rev = np.concatenate([self._revolute, np.ones(len(self._padding))])
         pri = np.concatenate([self._prismatic, np.zeros(len(self._padding))])
         s = (np.sin(q) * rev)[..., None, None]
         c = ((1.0 - np.cos(q)) * rev)[..., None, None]
         lin = (q * pri)[..., None, None]
-        del n
         return self._a + s * self._ka + c * self._k2a + lin * self._pa
 
     @staticmethod

@@ -24,9 +24,14 @@ measures overshoot, settling time and steady-state error.
 
 Gain design (``design_gains``): for a joint of inertia I, placing both closed-loop poles of the PD at
 -omega (critical damping) gives Kp = I omega^2 and Kd = 2 zeta I omega; the integral acts slower, Ki =
-Kp omega / 10. A sampled loop with torque held over dt is only stable for Kd dt / I < 2, and the inertia a
-joint sees changes with the pose of the arm beyond it, so omega is lowered until Kd dt / I_min stays below
-``max_kd_ratio`` for the lightest pose.
+Kp omega / 10. The gains file is designed this way for a heavy load of every joint.
+
+Sampled-loop stability. With the torque held over dt (semi-implicit Euler, as PyBullet) the loop is only
+stable for Kd dt / I < 2 and Kp dt^2 / I < 4, and the inertia a joint sees changes with the pose of the arm
+beyond it (la_3: 0.0012 kg m^2 with the arm hanging, 0.064 with the elbow bent). So ``update`` takes the
+inertia each joint sees now (the mass-matrix diagonal M_ii(q)) and caps Kd and Kp below those limits with a
+margin: heavy loads get the designed response, light ones stay stable (a light load is fast anyway).
+Without it the gains fall back to values stable at the file's ``min_inertia``, and slow.
 """
 from __future__ import annotations
 

@@ -96,10 +96,12 @@ def test_wrap_around_targets_near_pi(left, solver):
             assert result.success, result.reason
             assert np.all(np.abs(result.q) <= math.pi)
             assert _errors(left, result.q, target)[1] <= 1e-3
-    # Seeds outside (-pi, pi] are wrapped before use.
-    target = left.fk(np.array([0.2, 0.4, 1.0, 1.0, -1.0, 0.5, 0.3]))
-    result = solver.solve(target, seed=np.array([0.2, 0.4, 1.0 + 2 * math.pi, 1.0, -1.0 - 2 * math.pi, 0.5, 0.3]))
-    assert result.success and left.within_limits(result.q)
+    # Seeds outside (-pi, pi] are wrapped before use: the exact answer plus 2 pi is recognised at once.
+    q_true = np.array([0.2, 0.4, 1.0, 1.0, -1.0, 0.5, 0.3])
+    shifted = q_true + np.array([0, 0, 2 * math.pi, 0, -2 * math.pi, 0, 2 * math.pi])
+    result = solver.solve(left.fk(q_true), seed=shifted)
+    assert result.success and result.iterations == 0 and result.restarts == 0
+    np.testing.assert_allclose(result.q, q_true, atol=1e-12)
 
 
 def test_unreachable_targets_fail_cleanly(left):
