@@ -7,13 +7,15 @@ The coupled dynamics of the whole arm (and contacts) need the simulator; ``step_
 servicebot.skills.pid runs on any plant with ``q``, ``qd`` and ``step(tau, dt)``.
 
 Test. From the course's prepare pose, each joint steps +0.2 rad with the gains of
-assets/robot/pid_gains.yaml and gravity feed-forward G(q) (what the simulator's inverse dynamics gives).
-Baseline in the same run: the same PID without the gravity feed-forward (the integral alone fights
-gravity). A sweep over random arm poses (the hanging pose among them, where la_3 carries 50 times less
+assets/robot/pid_gains.yaml, gravity feed-forward G(q) (what the simulator's inverse dynamics gives) and
+the joint's inertia M_ii(q) for the stability caps (what the simulator's mass matrix gives).
+Baselines in the same run: the same PID without the gravity feed-forward (the integral alone fights
+gravity), and without the inertia (the file's safe fallback gains). A sweep over random arm poses (the hanging pose among them, where la_3 carries 50 times less
 inertia than in the prepare pose) reports how many joint/pose cases meet the targets with the fixed gains
 and with the inertia-aware caps of JointPID (the caller passes M_ii(q)).
 
-Targets (issue 4): overshoot <= 10 %, settling <= 1 s, steady-state error <= 0.005 rad.
+Targets (issue 4): overshoot <= 10 %, settling <= 1 s, steady-state error <= 0.005 rad. A settling time
+of null means the joint had not settled by the end of the 3 s run.
 
 ``write_gains()`` regenerates the YAML from the design rule (run ``python bench/pid.py --write-gains``).
 """
@@ -138,7 +140,19 @@ def run(quick: bool = False) -> dict:
             aware_ok += _meets(_one(tree, gains, name, pose, feedforward=True, inertia_aware=True))
     out["random_poses"] = {"cases": cases, "fallback_without_inertia_meet_targets": fixed_ok / cases,
                            "inertia_aware_meet_targets": aware_ok / cases}
-    return out
+    out["joint_count"] = len(per_joint)
+    return _json_safe(out)
+
+
+def _json_safe(value):
+    """Infinity (never settled within the run) becomes null so the output is strict JSON."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, (np.floating,)):
+        return _json_safe(float(value))
+    return value
 
 
 if __name__ == "__main__":
