@@ -161,7 +161,7 @@ def training_set(seeds):
 
 
 def run(quick: bool = False) -> dict:
-    n_eval, n_train = (12, 12) if quick else (200, 80)
+    n_eval, n_train = (12, 12) if quick else (200, 120)
     views = [make_view(1000 + s) for s in range(n_eval)]
     repeats = 5 if quick else 20
     seg_ms = float(np.median([median_ms(lambda v=v: segment_catalog(v[0], CATALOG), repeats) for v in views[:10]]))
