@@ -7,8 +7,10 @@ result up on a later tick. Only the camera frame is read on the tick thread, eve
 sim time (the simulator is not thread-safe).
 
 Timeouts are in sim time and count only while the robot is *waiting for the person*: not while its
-own question is being spoken, nor while a recognizer decodes speech that has already arrived. So
-whether a typed or recorded answer arrives "in time" does not depend on this machine's speed. With a
+own question is being spoken, nor while a recognizer decodes speech that has already arrived, nor
+while a camera frame is due but MediaPipe is still busy with the previous one. So a timeout of T
+seconds always examines about T / period frames, and whether a typed or recorded answer arrives "in
+time" does not depend on this machine's speed (MediaPipe's first frame also loads its models). With a
 live microphone the timeout must also pass in wall-clock time, because a person speaks in real time
 however fast the simulator runs.
 
@@ -130,6 +132,11 @@ class _CameraGestures:
         self.next_capture = behaviour.context.now
         self.frames = 0
         self.error: str | None = None
+
+    @property
+    def lagging(self) -> bool:
+        """A frame is due but the previous one is still being classified: the robot is busy, not waiting."""
+        return self.pending is not None and self.behaviour.context.now >= self.next_capture
 
     @property
     def available(self) -> bool:
@@ -255,6 +262,11 @@ class ConfirmCommand(HriBehaviour):
                 return Status.RUNNING
             voice = self.context.services.get("voice_input")
             self._clock = _PersonClock(self.context.now, getattr(voice, "live", False))
+        # Was the robot busy (decoding, or late with a camera frame) since the last tick? Then the person
+        # was not being kept waiting. Judged before the results are picked up.
+        decoding = self._listening is not None and self._listening.state == "decoding"
+        lagging = self._camera is not None and self._camera.lagging
+        self._clock.advance(self.context.now, waiting=not decoding and not lagging and self.spoken(self._question))
         if self._listening is None and not self._voice_done and self.spoken(self._question):
             self._ask(self.context.services.get("voice_input"))
         answer = self._voice_answer()
@@ -266,10 +278,8 @@ class ConfirmCommand(HriBehaviour):
                 answer = (verdict, f"gesture:{gesture}")
         if answer is not None:
             return self._answered(*answer)
-        decoding = self._listening is not None and self._listening.state == "decoding"
-        self._clock.advance(self.context.now, waiting=not decoding and self.spoken(self._question))
-        camera_busy = self._camera is not None and self._camera.pending is not None
-        if self._clock.expired(self.params["timeout"]) and not camera_busy:
+        in_flight = self._camera is not None and self._camera.pending is not None
+        if self._clock.expired(self.params["timeout"]) and not in_flight:
             return self.fail_saying("I did not get an answer, so I will not do it.",
                                     f"no confirmation within {self.params['timeout']:g} s")
         return Status.RUNNING
@@ -355,12 +365,13 @@ class WaitForGesture(HriBehaviour):
         super().initialise()
         self.blackboard.unset("gesture")
         self._camera = _CameraGestures(self, self.params["period"])
-        self._deadline = self.context.now + self.params["timeout"]
+        self._clock = _PersonClock(self.context.now, live=False)
         self._seen: list[str] = []
 
     def step(self) -> Status:
         if not self._camera.available:
             return self.fail_saying("I cannot see you.", self._camera.error or "no camera to watch for gestures")
+        self._clock.advance(self.context.now, waiting=not self._camera.lagging)  # judged before the poll
         gesture = self._camera.poll()
         if gesture is not None:
             self._seen.append(gesture)
@@ -368,7 +379,7 @@ class WaitForGesture(HriBehaviour):
                 self.blackboard.set("gesture", gesture)
                 self.event("gesture", gesture=gesture, frames=self._camera.frames)
                 return Status.SUCCESS
-        if self.context.now >= self._deadline and self._camera.pending is None:
+        if self._clock.expired(self.params["timeout"]) and self._camera.pending is None:
             self.context.robot.stop()
             shown = sorted(set(self._seen) - {"none"})
             detail = f" (saw only {', '.join(shown)})" if shown else ""
