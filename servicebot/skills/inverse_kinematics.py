@@ -8,6 +8,7 @@ Newton-Raphson linearises FK around the current guess and solves the linear syst
     dq = J^+ e,  J^+ = V diag(1 / s) U^T       pseudoinverse from the SVD J = U diag(s) V^T
     q <- q + dq                               then wrap angles to (-pi, pi] and respect the joint limits
 
+Position rows (m) and orientation rows (rad) are balanced by ``orientation_weight`` (m per rad).
 The rotation vector w (axis * angle) is the orientation error wrapped by construction: its norm is the
 geodesic angle in [0, pi], so a target yaw of +179 deg reached at -179 deg is a 2 deg error, not 358 deg.
 The orientation column of J is the same quantity for R(q + h e_i) R(q - h e_i)^T, divided by 2h.
@@ -16,8 +17,10 @@ What makes it robust beyond the textbook loop:
 - Damped least squares near singularities: 1/s becomes s / (s^2 + lambda^2), with lambda growing only when
   the smallest singular value falls below ``singular_threshold`` (Maciejewski & Klein), so steps stay finite
   when the arm is stretched out or two axes line up, and the solver is plain Newton elsewhere.
-- Joint limits: steps are clamped to the limits; the 7th (redundant) degree of freedom is used in the null
-  space of J, (I - J^+ J) z, to push joints towards the middle of their range before they hit a limit.
+- Joint limits, by joint clamping: a joint whose step would cross its limit stops at the limit and the step
+  is solved again for the other joints (up to ``clamping_passes`` times), so they still head for the target.
+  The 7th (redundant) degree of freedom is used in the null space of J, (I - J^+ J) z, to pull the joints
+  gently towards the middle of their range.
 - Steps are capped (``max_step`` rad) so a far target does not throw the arm through a wild configuration.
 - Restarts: when the error stops decreasing the solver starts again from a random joint vector drawn from a
   seeded numpy Generator (same seed, same answer), up to ``max_restarts`` times.

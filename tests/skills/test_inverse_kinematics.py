@@ -138,3 +138,28 @@ def test_position_only(left, solver):
     assert result.success
     assert np.linalg.norm(left.fk(result.q)[:3, 3] - [0.3, 0.4, 0.9]) <= 1e-4
     assert result.orientation_error == 0.0
+
+
+def test_damping_keeps_steps_finite_at_a_singularity(left, solver):
+    # Arm straight down (q = 0): la_3, la_5 and la_7 all turn about the same vertical line, and the arm
+    # cannot move its tip vertically: J has (near) zero singular values.
+    q0 = np.zeros(7)
+    _, jac = solver.jacobian(q0)
+    singular_values = np.linalg.svd(jac, compute_uv=False)
+    assert singular_values[-1] < 1e-6
+    # Ask for exactly the impossible direction: straight down 1 cm, plus a small twist.
+    error = np.array([0.0, 0.0, -0.01, 0.0, 0.0, 0.01])
+    step, null = solver.damped_pseudoinverse_step(jac, error)
+    assert np.all(np.isfinite(step)) and np.linalg.norm(step) < 1.0
+    # Near (not at) the singularity plain 1/s would blow up; the damped inverse stays bounded by 1/(2 lambda).
+    _, near = solver.jacobian(np.array([0.0, 0.0, 0.0, 1e-4, 0.0, 1e-4, 0.0]))
+    u, sv, vt = np.linalg.svd(near, full_matrices=False)
+    weakest = u[:, -1] * 0.01
+    damped, _ = solver.damped_pseudoinverse_step(near, weakest)
+    assert np.linalg.norm(damped) <= 0.01 / (2 * solver.settings.max_damping) + 1e-9
+    assert np.linalg.norm(damped) < 0.01 / sv[-1]
+    np.testing.assert_allclose(jac @ null, 0.0, atol=1e-9)          # null-space motion leaves the tip alone
+    # And a solve seeded at the singular pose still converges.
+    target = left.fk(np.array([-0.6, 0.1, 0.3, 1.8, -0.2, 0.6, 0.1]))
+    result = solver.solve(target, seed=q0)
+    assert result.success, result.reason
