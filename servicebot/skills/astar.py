@@ -12,7 +12,7 @@ edge costs ``w'(u, v) = w(u, v) - h(u) + h(v) >= 0`` (every path from s to t cha
 ``h(t) - h(s)``, so the optimal path is the same and nodes are settled in order of f). The graph is built
 once per map as a compressed sparse matrix; a plan reweights the edges with numpy and runs scipy's
 compiled Dijkstra with a distance ``limit``, which settles only nodes with ``f <= h(s) + limit`` - the
-nodes A* would expand. The limit starts near the straight-line cost and grows (x3) until the goal is
+nodes A* would expand. The limit starts at 8 + 0.3 h(start) and doubles until the goal is
 settled, so each attempt is a bounded A* and the last one is exact. Unreachable goals are rejected before
 any search by comparing the connected components of start and goal (computed once per map).
 """
@@ -32,6 +32,8 @@ SQRT2 = math.sqrt(2.0)
 OFFSETS_4 = ((-1, 0), (1, 0), (0, -1), (0, 1))
 OFFSETS_8 = OFFSETS_4 + ((-1, -1), (-1, 1), (1, -1), (1, 1))
 HEURISTICS = ("manhattan", "euclidean", "octile", "zero")
+# First search budget (reduced cost over h(start)) and its growth when the goal is not yet settled.
+BUDGET_BASE, BUDGET_FRACTION, BUDGET_GROWTH = 8.0, 0.3, 2.0
 
 
 @dataclass
@@ -160,13 +162,13 @@ class AStarPlanner:
             graph.data -= h[self._edge_source]
             np.maximum(graph.data, 0.0, out=graph.data)
         # Bounded searches with a growing budget on the reduced cost (the 'detour' over h(start)).
-        budget = 8.0 + 0.5 * float(h[s]) if self.heuristic != "zero" else 8.0 + 1.5 * float(
+        budget = BUDGET_BASE + BUDGET_FRACTION * float(h[s]) if self.heuristic != "zero" else 8.0 + 1.5 * float(
             heuristic_values("euclidean", *(np.array(start_rc) - goal_rc)))
         while True:
             distance, predecessor = dijkstra(graph, indices=s, limit=budget, return_predecessors=True)
             if np.isfinite(distance[t]):
                 break
-            budget *= 3.0
+            budget *= BUDGET_GROWTH
         expanded = int(np.count_nonzero(np.isfinite(distance)))
         nodes = [t]
         while nodes[-1] != s:

@@ -34,7 +34,7 @@ def test_matches_fine_ray_marching_for_many_poses_and_beams():
             rc = grid.world_to_cell(xy)
             hit = grid.data[rc[:, 0].clip(0, grid.shape[0] - 1), rc[:, 1].clip(0, grid.shape[1] - 1)] == 100
             expected = t[np.argmax(hit)] if hit.any() else 6.0
-            assert abs(r - expected) <= 0.0125 + 0.002
+            assert abs(r - expected) <= 0.0021  # the reference marches in 2 mm steps
 
 
 def test_beams_leaving_the_map_return_max_range():
