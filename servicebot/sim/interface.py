@@ -60,6 +60,10 @@ class RobotInterface:
         """The arm's gravity load from the robot's own dynamic model (its URDF), not from the world."""
         return self._world.robot.gravity_torques(side)
 
+    def arm_inertia(self, side: str) -> np.ndarray:
+        """M_ii(q) of the arm's joints from the robot's own dynamic model (for PID gain scheduling)."""
+        return self._world.robot.arm_inertia(side)
+
     def gripper(self, side: str, opening: float, force: float = 2.0) -> None:
         self._world.robot.set_gripper(side, opening, force)
 

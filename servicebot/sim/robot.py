@@ -172,6 +172,15 @@ class Robot:
         pos = {n: i for i, n in enumerate(self.movable)}
         return np.array([tau[pos[n]] for n in ARM_JOINTS[side]])
 
+    def arm_inertia(self, side: str) -> np.ndarray:
+        """Diagonal of the joint-space mass matrix M_ii(q) for the arm's joints (the robot's own model)."""
+        q = [s[0] for s in p.getJointStates(self.body, [self.joint_index[n] for n in self.movable],
+                                            physicsClientId=self.client)]
+        mass = np.array(p.calculateMassMatrix(self.body, q, physicsClientId=self.client))
+        pos = {n: i for i, n in enumerate(self.movable)}
+        idx = [pos[n] for n in ARM_JOINTS[side]]
+        return mass[idx, idx]
+
     # --- grippers -----------------------------------------------------------------------------------
     def set_gripper(self, side: str, opening: float, force: float = 2.0) -> None:
         """Both fingers to ``opening`` rad (open 0.7, closed -0.3), each with at most ``force`` N m."""

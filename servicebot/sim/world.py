@@ -178,6 +178,8 @@ class SimWorld:
                                  physicsClientId=c)
         p.changeDynamics(body, -1, lateralFriction=t.friction, spinningFriction=0.002, rollingFriction=0.0005,
                          restitution=0.0, physicsClientId=c)
+        # Mostly matte: strong highlights would wash the colour out of the object's HSV range.
+        p.changeVisualShape(body, -1, specularColor=[0.15, 0.15, 0.15], physicsClientId=c)
         p.setCollisionFilterGroupMask(body, -1, WORLD_GROUP, 0xFF, physicsClientId=c)
         self.body_names[body] = f"object:{obj.name}"
         return body
