@@ -436,13 +436,14 @@ def intent_values(house, intent: Intent) -> dict[str, Any]:
             object_place = house.object(intent.object).place
         except UserError:
             object_place = None
+    source = location_of_place(house, object_place) if object_place else None
     if intent.action == "bring":
         destination = intent.location or person
-        values.update({"location": destination, "to": destination})
+    elif intent.action == "find":
+        destination = source  # find_object's location is where to look: where the house says it is
     else:
-        values.update({"location": intent.location, "to": intent.location})
-    values["place"] = object_place
-    values["from"] = location_of_place(house, object_place) if object_place else None
+        destination = intent.location
+    values.update({"location": destination, "to": destination, "place": object_place, "from": source})
     return {k: v for k, v in values.items() if v is not None}
 
 
@@ -450,10 +451,11 @@ def intent_values(house, intent: Intent) -> dict[str, Any]:
 class RunIntent(MissionBehaviour):
     """Build, at run time, the task that does what the intent on the blackboard asks, and tick it.
 
-    take -> ``take_object.yaml`` (object, location); bring -> ``fetch_object.yaml`` (object, to the
-    location given or the person's); go -> ``go_to.yaml`` (location); find -> ``find_object.yaml``
-    (object); stop -> stop the base and succeed. Only the parameters the task file declares are
-    passed. The subtree shows under this behaviour in the tree display and the recording.
+    take -> ``take_object.yaml`` (object, location, from); bring -> ``fetch_object.yaml`` (or, while
+    that does not exist, ``fetch_drink.yaml``: object, from, to the location given or the person's);
+    go -> ``go_to.yaml`` (location); find -> ``find_object.yaml`` (object, location where the house
+    says it stands); stop -> stop the base and succeed. Only the parameters the task file declares
+    are passed (see :func:`intent_values`). The subtree shows under this behaviour in the tree display and the recording.
     """
 
     NAME = "run_intent"
@@ -486,6 +488,8 @@ class RunIntent(MissionBehaviour):
             return
         folder = Path(self.params["tasks_dir"]) if self.params["tasks_dir"] else TASKS_DIR
         path = folder / self.params[intent.action]
+        if not path.is_file() and intent.action == "bring" and self.params["bring"] == "fetch_object.yaml":
+            path = folder / "fetch_drink.yaml"  # fetch_object in all but name: object, from, to
         if not path.is_file():
             self._error = f"no task file for '{intent.action}': {path} does not exist (yet)"
             return

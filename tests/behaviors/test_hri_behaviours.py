@@ -378,7 +378,10 @@ def test_run_intent_propagates_failure_and_reports_missing_tasks(tmp_path, house
 def test_intent_values_name_the_person_and_the_object_place(house):
     bring = intent_values(house, Intent("bring", "drink", None))
     assert bring["to"] == "living room" and bring["from"] == "desk" and bring["place"] == "desk"
-    assert intent_values(house, Intent("take", "pringles", "table"))["location"] == "table"
+    take = intent_values(house, Intent("take", "pringles", "table"))
+    assert take["location"] == "table" and take["from"] == "desk"
+    find = intent_values(house, Intent("find", "apple", None))
+    assert find["location"] == "kitchen" and find["place"] == "kitchen counter"
 
 
 # --- serve_command and the CLI -------------------------------------------------------------------------------
@@ -408,3 +411,21 @@ def test_command_cli_runs_serve_command(tmp_path, capsys, monkeypatch):
     assert json.loads(capsys.readouterr().out)["failure"].endswith("command rejected")
     assert main(["command", "  "]) == 2
     assert "the command is empty" in capsys.readouterr().err
+
+
+def test_voice_arguments_become_the_voice_input_service(tmp_path, house):
+    import argparse
+
+    from servicebot.commands.command import add_voice_arguments, voice_services_from_args
+
+    parser = argparse.ArgumentParser()
+    add_voice_arguments(parser)
+    assert voice_services_from_args(parser.parse_args([]), house) == {}  # then the microphone, if any
+    wav = write_wav(tmp_path / "a.wav", np.zeros(4000, np.int16))
+    args = parser.parse_args(["--text", "go to the kitchen", "--text", "yes", "--wav", str(wav)])
+    voice = voice_services_from_args(args, house)["voice_input"]
+    assert voice.remaining == 3
+    assert voice.request().heard.text == "go to the kitchen" and voice.request("confirmation").heard.text == "yes"
+    with pytest.raises(UserError, match="not a WAV file"):
+        voice_services_from_args(parser.parse_args(["--wav", str(write_task(tmp_path, "x", "bad.wav"))]), house)
+    voice.close()
