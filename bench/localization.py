@@ -8,8 +8,10 @@ route between named locations; odometry is the true increment plus noise. The fi
 
 * Tracking: 1000 particles x 60 beams from a Gaussian start near the truth; RMS position and heading
   error over the drive, median time of one predict + update.
-* Global: a uniform start over several seeds (each drives a different route); converged when the
-  estimate is within 10 cm of the truth on the 30th update. The baseline is what the course asks.
+* Global: a uniform start (20,000 particles, back to 1,000 after the first resampling) over several
+  seeds, each driving a different route; converged when the estimate is within 10 cm of the truth on the
+  30th update (or on the last one, for a route shorter than 30 updates). The targets are the issue's:
+  <= 5 ms per update, <= 5 cm and 2 deg RMS, >= 90 % converged.
 """
 from __future__ import annotations
 
@@ -104,16 +106,19 @@ def run(quick: bool = False) -> dict:
     rms_deg = float(np.degrees(np.sqrt(np.mean(errors[:, 1] ** 2))))
     # Global localization from a uniform start.
     seeds = 2 if quick else 10
-    converged = 0
+    converged, first_below = 0, []
     for seed in range(seeds):
         rng = np.random.default_rng(100 + seed)
         truth = drive(planner, house, ROUTES[seed % len(ROUTES)])
         pf = ParticleFilter(grid, angles, config, rng=200 + seed)
         pf.init_uniform()
         errors, _ = run_filter(pf, truth, world, angles, rng, max_updates=30)
-        converged += int(len(errors) == 30 and errors[-1, 0] < 0.10)
+        converged += int(len(errors) > 0 and errors[-1, 0] < 0.10)
+        below = np.flatnonzero(errors[:, 0] < 0.10)
+        first_below.append(int(below[0]) + 1 if below.size else 31)
     return {"particles": config.n_particles, "beams": len(pf.beam_angles), "update_ms": round(float(np.median(times)), 2),
-            "rms_m": round(rms_m, 4), "rms_deg": round(rms_deg, 3), "global_converged_fraction": converged / seeds}
+            "rms_m": round(rms_m, 4), "rms_deg": round(rms_deg, 3), "global_converged_fraction": converged / seeds,
+            "global_median_updates_to_10cm": float(np.median(first_below))}
 
 
 if __name__ == "__main__":
