@@ -1,7 +1,6 @@
 import math
 
 import numpy as np
-import pytest
 
 from servicebot.house import load_house
 from servicebot.skills.ekf_localization import EKFLocalizer, associate, house_landmarks, observe

@@ -21,11 +21,14 @@ def test_control_law_signs_and_limits():
 
 
 def test_heading_error_is_wrapped():
-    # Facing almost -pi, target slightly clockwise past pi: the short way is a small positive turn.
-    _, w = control_law((0, 0, -math.pi + 0.1), (-1, -0.2))
-    assert w < 0 or abs(w) < 0.5  # never the long way round at full speed
-    _, w = control_law((0, 0, math.pi - 0.05), (-1, -0.2))
-    assert w > 0
+    # Facing about -171 deg, target at -169 deg: a small left turn (unwrapped, -354 deg, it would spin right).
+    _, w = control_law((0, 0, -math.pi + 0.1), (-1, -0.2), v_max=0.5, w_max=0.8, alpha=0.6, beta=0.3)
+    error = math.atan(0.2) - 0.1
+    assert w == pytest.approx(0.8 * (2 / (1 + math.exp(-error / 0.3)) - 1))
+    assert 0 < w < 0.2
+    # Facing 175 deg, the same target is 16 deg to the left, not 344 deg to the right.
+    _, w = control_law((0, 0, math.pi - 0.05), (-1, -0.2), v_max=0.5, w_max=0.8, alpha=0.6, beta=0.3)
+    assert w == pytest.approx(0.8 * (2 / (1 + math.exp(-(math.atan(0.2) + 0.05) / 0.3)) - 1))
 
 
 def simulate(controller: PositionController, pose, dt: float = 0.05, steps: int = 3000):

@@ -1,7 +1,4 @@
-import math
-
 import numpy as np
-import pytest
 
 from servicebot.skills.potential_fields import (PotentialFieldConfig, PotentialFieldNavigator, forces,
                                                 next_point)
