@@ -72,7 +72,11 @@ class RayCaster:
         inv_x = 1.0 / np.where(dx == 0, 1e-12, dx)
         inv_y = 1.0 / np.where(dy == 0, 1e-12, dy)
         n = px.size
-        t = np.full(n, self.min_range / res)
+        # Every beam of a pose shares the first safe jump (from the laser's own cell): take it up front.
+        origin_cells = np.floor(oy).astype(np.int64) * self.width + np.floor(ox).astype(np.int64)
+        first_jump = np.maximum(self.step_cells[origin_cells], self.min_range / res)
+        first_jump[self.step_cells[origin_cells] == 0] = self.min_range / res  # starts inside an obstacle
+        t = np.repeat(first_jump, shape[1])
         ranges = np.empty(n)
         active = np.arange(n)
         field, width = self.step_cells, self.width
