@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
 import py_trees
 from py_trees.common import Status
 
@@ -104,9 +105,16 @@ class MissionRunner:
             context.event("start", task=self.task.name, seed=self.scenario.seed)
             status = Status.RUNNING
             last_line = 0.0
+            last_particles = -1.0
             while world.time < opts.time_limit:
                 tree.tick()
-                recorder.log_tick(root, world.time)
+                localizer = services.get("localizer")
+                estimate = getattr(localizer, "estimate", None)
+                recorder.log_tick(root, world.time, estimate=None if estimate is None else np.asarray(estimate))
+                particles = getattr(localizer, "particles", None)
+                if particles is not None and world.time - last_particles >= 0.5:
+                    last_particles = world.time
+                    recorder.log_particles(np.asarray(particles))
                 scorer.observe(context)
                 status = root.status
                 if status in (Status.SUCCESS, Status.FAILURE):
