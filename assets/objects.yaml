@@ -31,3 +31,26 @@ objects:
     friction: 1.0
     color: [0.8, 0.03, 0.05]
     hsv: [[[170, 120, 40], [5, 255, 255]]]
+  # Clutter: things in the catalog's colours that are none of the objects a task asks for. Scenarios may put
+  # them on a surface; perception must reject them (`servicebot train-recognizer` trains them as "none").
+  orange ball:
+    shape: sphere
+    radius: 0.05
+    mass: 0.1
+    friction: 1.0
+    color: [1.0, 0.45, 0.0]
+    hsv: [[[10, 200, 50], [20, 255, 255]]]
+  red box:
+    shape: box
+    size: [0.08, 0.08, 0.06]
+    mass: 0.1
+    friction: 1.0
+    color: [0.8, 0.03, 0.05]
+    hsv: [[[170, 120, 40], [5, 255, 255]]]
+  yellow box:
+    shape: box
+    size: [0.12, 0.08, 0.08]
+    mass: 0.1
+    friction: 1.0
+    color: [0.95, 0.92, 0.05]
+    hsv: [[[25, 50, 50], [35, 255, 255]]]

@@ -1,0 +1,199 @@
+"""Perception on simulator renders: the issue's figures, each against its baseline in the same run.
+
+Views: :class:`~servicebot.sim.perception_views.ViewStager` renders the house's surfaces (desk, dining table,
+kitchen counter, low table, shelf) with a random subset of the drink, pringles and apple plus 1-3 pieces of
+clutter in their colours (orange ball, red box, yellow box), the robot 0-0.55 m back from the surface's
+location, the head aimed at a random point of it (objects cut by the border happen), random light
+direction. Seeds 2000+ (the recognizer was trained on seeds 0 and 1: these views are fresh to it).
+
+Figures (medians unless said otherwise):
+
+* ``centroid_error_mm_*``: the detected centre against the true centre **in base_link**, for every correctly
+  detected object 0.6-1.5 m from the camera, whole in the image (not cut by the border, not occluded);
+  baseline: the mean of the region's points (the course's centroid);
+* ``precision`` / ``recall`` over ``views``: a detection is right when it names an object on that surface and
+  lies within 3 cm of it; an object counts as present when at least 150 of its pixels are visible. With the
+  trained recognizer (the robot's configuration) and, as the baseline, without it (colour range + size check);
+* ``recognizer_accuracy``: labels of every colour region of the views (truth from the renderer's object ids;
+  clutter and stray pixels are "none"), against naming each region after its colour range;
+* ``segmentation_centroid_ms``: one 640x480 frame, HSV segmentation of the three target colours (opening,
+  closing, connected components) and each region's 3D centroid from depth; baseline the course's recipe
+  (cvtColor, inRange, erode, dilate, findNonZero per object, then the centroid of the whole frame's cloud
+  under the mask); ``detection_ms``: the full detection (depth split, shape fit, recognizer) per frame.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import cv2
+import numpy as np
+
+from servicebot.house import load_house
+from servicebot.perception import CLUTTER, NONE_LABEL, detect, load_recognizer, target_catalog, view_samples
+from servicebot.skills.color_segmentation import segment_catalog, split_wrapping_range
+from servicebot.skills.object_detection import region_cloud
+from servicebot.skills.point_cloud import organized_cloud, transform_points
+
+SEED = 2000
+MATCH_M = 0.03
+MIN_VISIBLE_PX = 150
+
+
+def course_recipe(bgr, depth, intrinsics, catalog):
+    """The course's per-object recipe, with the 3D centroid of the whole frame's cloud under the mask."""
+    kernel = np.ones((3, 3), np.uint8)
+    out = {}
+    cloud = None
+    for name, entry in catalog.items():
+        hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+        mask = np.zeros(bgr.shape[:2], np.uint8)
+        for r in entry.hsv_ranges:
+            for lo, hi in split_wrapping_range(r):
+                mask |= cv2.inRange(hsv, np.array(lo, np.uint8), np.array(hi, np.uint8))
+        mask = cv2.dilate(cv2.erode(mask, kernel), kernel)
+        nonzero = cv2.findNonZero(mask)
+        if nonzero is None:
+            out[name] = None
+            continue
+        if cloud is None:
+            cloud = organized_cloud(depth, intrinsics)
+        points = cloud[mask > 0]
+        points = points[np.isfinite(points).all(axis=1)]
+        out[name] = points.mean(axis=0) if len(points) else None
+    return out
+
+
+def ours_segmentation_centroid(bgr, depth, intrinsics, catalog):
+    out = {}
+    for name, regions in segment_catalog(bgr, catalog, min_area=40).items():
+        out[name] = [region_cloud(r, depth, intrinsics).points.mean(axis=0) for r in regions]
+    return out
+
+
+def median_ms(fn, repeats: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+    return float(np.median(times))
+
+
+def score(views, world_ids, catalog, recognizer):
+    """precision, recall, centre errors (ours, baseline) in mm for whole objects at 0.6-1.5 m."""
+    true_pos = false_pos = present = 0
+    ours, baseline = [], []
+    for view in views:
+        staged = [n for n in view.centres_map if n not in CLUTTER]
+        visible = {n for n in staged if view.visible_pixels(n, world_ids) >= MIN_VISIBLE_PX}
+        present += len(visible)
+        matched = set()
+        image = view.image
+        for det in detect(image, catalog, recognizer):
+            if det.label in staged and det.label not in matched:
+                truth = view.centre_in_base(det.label)
+                error = float(np.linalg.norm(det.position_base - truth))
+                if error < MATCH_M:
+                    matched.add(det.label)
+                    true_pos += det.label in visible
+                    camera = image.base_from_camera[:3, 3]
+                    distance = float(np.linalg.norm(truth - camera))
+                    if 0.6 <= distance <= 1.5 and not det.touches_border and not det.occluded:
+                        ours.append(1e3 * error)
+                        surface = transform_points(image.base_from_camera, det.surface_centroid)
+                        baseline.append(1e3 * float(np.linalg.norm(surface - truth)))
+                    continue
+            false_pos += 1
+    return (true_pos / max(true_pos + false_pos, 1), true_pos / max(present, 1), np.array(ours), np.array(baseline),
+            true_pos, false_pos, present)
+
+
+def colour_range_accuracy(views, world_ids, targets) -> float:
+    """Name each colour region after its range (it can never say "none"): the recognizer's baseline."""
+    ids_to_name = {world_ids[n]: n for n in targets}
+    right = total = 0
+    for view in views:
+        image = view.image
+        for name, regions in segment_catalog(image.bgr, targets, min_area=40).items():
+            for region in regions:
+                if len(region_cloud(region, image.depth, image.intrinsics).points) < 20:
+                    continue  # the training samples skip these too
+                ids, counts = np.unique(view.segmentation[region.mask], return_counts=True)
+                best = int(ids[np.argmax(counts)])
+                truth = ids_to_name.get(best, NONE_LABEL) if counts.max() >= 0.6 * region.area else NONE_LABEL
+                right += truth == name
+                total += 1
+    return right / max(total, 1)
+
+
+def stats(values: np.ndarray, prefix: str) -> dict:
+    if len(values) == 0:
+        return {f"{prefix}_median": None}
+    return {f"{prefix}_median": round(float(np.median(values)), 2),
+            f"{prefix}_p95": round(float(np.percentile(values, 95)), 2),
+            f"{prefix}_max": round(float(values.max()), 2)}
+
+
+def run(quick: bool = False) -> dict:
+    from servicebot.sim.perception_views import ViewStager, seeded_views
+
+    n_views = 12 if quick else 200
+    house = load_house()
+    recognizer = load_recognizer()
+    if recognizer is None:
+        raise RuntimeError("no assets/recognizer.npz: run `servicebot train-recognizer` first")
+    catalog = house.catalog
+    targets = target_catalog(catalog, recognizer)
+    with ViewStager(house, CLUTTER, seed=SEED) as stager:
+        t0 = time.perf_counter()
+        views = list(seeded_views(stager, SEED, n_views))
+        render_ms = 1e3 * (time.perf_counter() - t0) / n_views
+        world_ids = dict(stager.world.object_ids)
+    precision_r, recall_r, ours_r, base_r, tp_r, fp_r, present = score(views, world_ids, catalog, recognizer)
+    precision, recall, ours, base, tp, fp, _ = score(views, world_ids, catalog, None)
+
+    features, labels = [], []
+    for view in views:
+        f, l = view_samples(view, targets)
+        features += f
+        labels += l
+    accuracy = recognizer.accuracy(np.array(features), labels)
+    colour_accuracy = colour_range_accuracy(views, world_ids, targets)
+
+    repeats = 3 if quick else 5
+    frames = views[:8 if quick else 20]
+    seg_ms = float(np.median([median_ms(lambda v=v: ours_segmentation_centroid(
+        v.image.bgr, v.image.depth, v.image.intrinsics, targets), repeats) for v in frames]))
+    course_ms = float(np.median([median_ms(lambda v=v: course_recipe(
+        v.image.bgr, v.image.depth, v.image.intrinsics, targets), repeats) for v in frames]))
+    detection_ms = float(np.median([median_ms(lambda v=v: detect(v.image, catalog, recognizer), repeats)
+                                    for v in frames]))
+    out = {
+        "views": n_views, "objects_present": present,
+        **stats(ours_r, "centroid_error_mm"),
+        "centroid_within_1cm": round(float(np.mean(ours_r <= 10.0)), 4) if len(ours_r) else None,
+        "centroids_measured": int(len(ours_r)),
+        **stats(base_r, "baseline_surface_centroid_error_mm"),
+        "centroid_error_ratio_baseline_over_ours": (round(float(np.median(base_r) / np.median(ours_r)), 1)
+                                                    if len(ours_r) else None),
+        "precision": round(precision_r, 4), "recall": round(recall_r, 4),
+        "true_positives": tp_r, "false_positives": fp_r,
+        "baseline_precision_without_recognizer": round(precision, 4),
+        "baseline_recall_without_recognizer": round(recall, 4),
+        "baseline_false_positives_without_recognizer": fp,
+        "recognizer_accuracy": round(accuracy, 4), "recognizer_regions": len(labels),
+        "baseline_colour_range_accuracy": round(colour_accuracy, 4),
+        "segmentation_centroid_ms": round(seg_ms, 2), "baseline_course_recipe_ms": round(course_ms, 2),
+        "segmentation_speedup": round(course_ms / seg_ms, 2),
+        "detection_ms": round(detection_ms, 2),
+        "render_ms_per_view": round(render_ms, 1),
+    }
+    return out
+
+
+if __name__ == "__main__":
+    import json
+    print(json.dumps(run(quick="--quick" in sys.argv)))

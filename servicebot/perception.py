@@ -1,0 +1,136 @@
+"""Perception as missions use it: the trained recognizer, which catalog objects it names, frames -> detections.
+
+The skills (:mod:`servicebot.skills.object_detection`, :mod:`servicebot.skills.recognizer`) work on numpy
+arrays. This module ties them to the project's files and frames:
+
+* the recognizer's weights live in ``assets/recognizer.npz`` with ``assets/recognizer.json`` (how they were
+  made: command, seed, views, accuracy); ``servicebot train-recognizer`` writes both (:func:`train_from_sim`);
+* the *targets* are the catalog objects a task can ask for; the catalog's *clutter* (:data:`CLUTTER`: things in
+  the targets' colours) exists so the recognizer learns to reject it as ``"none"``;
+* :func:`detect` runs detection on one camera frame and puts every centre in the base frame and, given the
+  robot's pose, the map frame.
+
+``train_from_sim`` renders views in the simulator (:mod:`servicebot.sim.perception_views`) and so is tooling,
+like the scorer: it may read ground truth (the renderer's object ids) to label what it trains on.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from functools import lru_cache
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from servicebot.house import ASSETS, House
+from servicebot.messages import RGBDImage
+from servicebot.skills.object_detection import Detection, detect_in_frame, region_training_samples, up_in_camera
+from servicebot.skills.recognizer import Recognizer, train_recognizer
+
+RECOGNIZER_PATH = ASSETS / "recognizer.npz"
+RECOGNIZER_INFO = ASSETS / "recognizer.json"
+#: Catalog entries that are clutter: perception must say "none" to them, never name them.
+CLUTTER = ("orange ball", "red box", "yellow box")
+NONE_LABEL = "none"
+
+
+@lru_cache(maxsize=4)
+def _load(path: str, mtime: float) -> Recognizer:
+    return Recognizer.load(path)
+
+
+def load_recognizer(path: str | Path | None = None) -> Recognizer | None:
+    """The trained recognizer (default ``assets/recognizer.npz``), or None when there is no weights file."""
+    path = Path(path) if path is not None else RECOGNIZER_PATH
+    if not path.is_file():
+        return None
+    return _load(str(path), path.stat().st_mtime)
+
+
+def target_names(catalog: Mapping[str, object], recognizer: Recognizer | None = None) -> list[str]:
+    """The catalog objects perception looks for: those the recognizer names (or, without one, every
+    catalog entry that is not clutter)."""
+    if recognizer is not None:
+        return [c for c in recognizer.classes if c in catalog]
+    return [n for n in catalog if n not in CLUTTER]
+
+
+def target_catalog(catalog: Mapping[str, object], recognizer: Recognizer | None = None) -> dict[str, object]:
+    return {n: catalog[n] for n in target_names(catalog, recognizer)}
+
+
+def pose_matrix(x: float, y: float, yaw: float) -> np.ndarray:
+    """4x4 transform base_link -> map of a planar pose."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[:2, 3] = x, y
+    return T
+
+
+def detect(image: RGBDImage, catalog: Mapping[str, object], recognizer: Recognizer | None = None,
+           map_pose: tuple[float, float, float] | None = None, min_confidence: float = 0.2) -> list[Detection]:
+    """Every target object in one camera frame, most confident first, with centres in the base frame (and
+    the map frame when ``map_pose``, the robot's (x, y, yaw), is given)."""
+    targets = target_catalog(catalog, recognizer)
+    T_map_base = pose_matrix(*map_pose) if map_pose is not None else None
+    return detect_in_frame(image.bgr, image.depth, image.intrinsics, targets, image.base_from_camera, T_map_base,
+                           recognizer=recognizer, min_confidence=min_confidence)
+
+
+# --- training on simulator renders ----------------------------------------------------------------------
+def view_samples(view, targets: Mapping[str, object]) -> tuple[list[np.ndarray], list[str]]:
+    """Features and labels of every colour region of a staged view (clutter and unknown pixels: "none")."""
+    image = view.image
+    names = {body: name for body, name in view.names_by_id.items() if name in targets}
+    return region_training_samples(image.bgr, image.depth, image.intrinsics, targets,
+                                   up_in_camera(image.base_from_camera), view.segmentation, names,
+                                   none_label=NONE_LABEL)
+
+
+def sample_views(house: House, seed: int, views: int, clutter: tuple[str, ...] = CLUTTER):
+    """(features (N, F), labels) of ``views`` seeded sim renders with clutter and random light."""
+    from servicebot.sim.perception_views import ViewStager, seeded_views
+
+    targets = {n: house.catalog[n] for n in house.catalog if n not in clutter}
+    features, labels = [], []
+    with ViewStager(house, clutter, seed=seed) as stager:
+        for view in seeded_views(stager, seed, views):
+            f, l = view_samples(view, targets)
+            features += f
+            labels += l
+    return np.array(features), labels
+
+
+def train_from_sim(house: House, seed: int = 0, views: int = 300, test_views: int = 100, hidden: int = 32,
+                   epochs: int = 300) -> tuple[Recognizer, dict]:
+    """Render ``views`` training views (seed ``seed``) and ``test_views`` fresh ones (seed ``seed + 1``),
+    train the network on the first, measure it on the second. Returns the network and what to record."""
+    t0 = time.perf_counter()
+    train_x, train_y = sample_views(house, seed, views)
+    test_x, test_y = sample_views(house, seed + 1, test_views)
+    render_s = time.perf_counter() - t0
+    targets = sorted({*train_y} - {NONE_LABEL})
+    classes = tuple(targets + [NONE_LABEL])
+    t0 = time.perf_counter()
+    recognizer, history = train_recognizer(train_x, train_y, hidden=hidden, epochs=epochs, seed=seed, classes=classes)
+    train_s = time.perf_counter() - t0
+    info = {
+        "seed": seed, "views": views, "test_views": test_views, "test_seed": seed + 1,
+        "classes": list(classes), "clutter": list(CLUTTER), "hidden": hidden, "epochs": epochs,
+        "training_regions": int(len(train_y)), "test_regions": int(len(test_y)),
+        "regions_per_class": {c: int(sum(1 for y in train_y if y == c)) for c in classes},
+        "train_accuracy": round(history.train_accuracy, 4),
+        "test_accuracy": round(recognizer.accuracy(test_x, test_y), 4) if len(test_y) else None,
+        "final_loss": round(history.losses[-1], 5),
+        "render_s": round(render_s, 1), "train_s": round(train_s, 1),
+    }
+    return recognizer, info
+
+
+def save_recognizer(recognizer: Recognizer, info: dict, path: Path = RECOGNIZER_PATH,
+                    info_path: Path = RECOGNIZER_INFO) -> None:
+    recognizer.save(path)
+    info_path.write_text(json.dumps(info, indent=2) + "\n")
