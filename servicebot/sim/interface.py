@@ -64,6 +64,31 @@ class RobotInterface:
         """M_ii(q) of the arm's joints from the robot's own dynamic model (for PID gain scheduling)."""
         return self._world.robot.arm_inertia(side)
 
+    def arm_mass_matrix(self, side: str) -> np.ndarray:
+        """The arm's block M(q) (7 x 7) of the joint-space mass matrix from the robot's own model (URDF).
+
+        Added for the computed-torque arm controller (servicebot.skills.arm_control): the arm's roll joints
+        are coupled, so the diagonal alone does not give the inertia a joint really sees.
+        """
+        return self.arm_dynamics(side)[1]
+
+    def arm_dynamics(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """(G(q), M(q)) of one arm, from one read of the joint states: gravity torques (7,) and mass matrix
+        block (7, 7), both from the robot's URDF model (PyBullet inverse dynamics and mass matrix)."""
+        import pybullet as p
+
+        from servicebot.robot_spec import ARM_JOINTS
+
+        robot = self._world.robot
+        q = [s[0] for s in p.getJointStates(robot.body, [robot.joint_index[n] for n in robot.movable],
+                                            physicsClientId=robot.client)]
+        zeros = [0.0] * len(q)
+        tau = p.calculateInverseDynamics(robot.body, q, zeros, zeros, physicsClientId=robot.client)
+        mass = np.array(p.calculateMassMatrix(robot.body, q, physicsClientId=robot.client))
+        pos = {n: i for i, n in enumerate(robot.movable)}
+        idx = [pos[n] for n in ARM_JOINTS[side]]
+        return np.array([tau[i] for i in idx]), mass[np.ix_(idx, idx)]
+
     def gripper(self, side: str, opening: float, force: float = 2.0) -> None:
         self._world.robot.set_gripper(side, opening, force)
 

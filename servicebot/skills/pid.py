@@ -141,8 +141,11 @@ class JointPID:
         if inertia is not None:
             now = np.asarray(inertia, dtype=float)
             kd = np.minimum(kd, MAX_KD_RATIO * now / self.dt)
-            kp = np.minimum(kp, MAX_KP_RATIO * now / self.dt ** 2)
-            return kp, ki, kd
+            capped = np.minimum(kp, MAX_KP_RATIO * now / self.dt ** 2)
+            # The integral slows down with the PD it sits on (Ki = Kp omega / 10, omega ~ sqrt(Kp / I)):
+            # an integral left at full strength over a capped Kp dominates the loop and oscillates.
+            ratio = np.where(kp > 0, capped / np.where(kp > 0, kp, 1.0), 1.0)
+            return capped, ki * ratio ** 1.5, kd
         known = self.min_inertia > 0
         if not np.any(known):
             return kp, ki, kd

@@ -1,0 +1,417 @@
+"""Manipulation behaviours: grasp an object, put it on a surface, hold it out to a person.
+
+All three drive the arms through one mission service, ``arms`` (:class:`ArmDriver`, made on first use):
+a 240 Hz computed-torque PID per arm (servicebot.skills.arm_control) run on every physics step through
+``RobotInterface.on_physics_step``, fed with the measured joints and the arm's own model (gravity torques
+and mass matrix). Behaviours tick at 20 Hz and only hand the driver trajectories and wait for them.
+Once an arm has been commanded it stays under torque control for the rest of the mission (holding its
+last set-point), so a held object stays held while the base drives.
+
+The grasp is physical: open, approach along the gripper axis, close with a force limit until the fingers
+stall on the object (contact felt from the finger joint, no ground truth), lift, hold. No constraint
+attaches the object. Poses come from the blackboard, never from the simulator:
+
+- ``detections/<object>`` (written by ``find_object``): {"base": [x, y, z] centre in base_link at detection
+  time, "odom_pose": [x, y, yaw] odometry at that time, optional "height", "radius", "standing"}. The grasp
+  moves the point into the current base frame with the odometry since then.
+- ``manipulation/held`` (written by ``grasp``, read by ``place_on`` / ``hand_over``): {"object", "arm",
+  "kind", "grip_above_bottom", "height"}.
+
+``known_object_pose`` is a stand-in for ``find_object`` until perception exists: it writes the detection
+from where the house file puts the object (the simulator spawns it exactly there), so a mission using
+it is *not* perceiving anything; the grasp command says so in its JSON.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Iterator
+
+import numpy as np
+import py_trees
+from py_trees.common import Access, Status
+
+from servicebot.behaviors.base import MissionBehaviour, Param
+from servicebot.behaviors.registry import register
+from servicebot.robot_spec import ARM_JOINTS, GRIPPER_CLOSED, GRIPPER_JOINT, GRIPPER_OPEN, PREPARE_POSE
+from servicebot.skills import grasp_planning as gp
+from servicebot.skills.arm_control import ArmController, ComputedTorqueGains, WaypointPath
+from servicebot.skills.inverse_kinematics import NewtonRaphsonIK
+from servicebot.skills.kinematics import arm_chain, load_robot
+from servicebot.skills.trajectory import plan_joint_trajectory
+
+GRIP_FORCE = 2.0            # N m per finger motor: ~25 N squeeze at the grip centre
+CONTACT_MARGIN = 0.12       # rad: a finger stalled this far short of fully closed holds something
+JOINT_SPEED = 1.0           # rad/s, gross motions
+JOINT_ACCELERATION = 2.0    # rad/s^2
+LINE_SPEED = 0.3            # rad/s in joint space along Cartesian lines (about 5 cm/s at the hand)
+SETTLED = 0.03              # rad: an arm this close to its goal has arrived
+HELD_KEY = "manipulation/held"
+
+
+class ManipulationFailure(Exception):
+    """A step of a manipulation script failed; the message is the behaviour's failure reason."""
+
+
+# ------------------------------------------------------------------------------------------ the driver
+class ArmDriver:
+    """Both arms' controllers, run before every physics step (the mission service ``arms``)."""
+
+    def __init__(self, robot, dt: float = 1.0 / 240.0):
+        self.robot = robot
+        self.dt = dt
+        self.tree = load_robot()
+        self.chains = {side: arm_chain(self.tree, side) for side in ARM_JOINTS}
+        self.ik = {side: NewtonRaphsonIK(chain, seed=0) for side, chain in self.chains.items()}
+        self.gains = ComputedTorqueGains.from_yaml()
+        self.controllers: dict[str, ArmController] = {}
+        self._remove = robot.on_physics_step(self._step)
+
+    def close(self) -> None:
+        self._remove()
+
+    # --- state ----------------------------------------------------------------------------------
+    def joint_positions(self, side: str) -> np.ndarray:
+        joints = self.robot.joints.as_dict()
+        return np.array([joints[n] for n in ARM_JOINTS[side]])
+
+    def grip_opening(self, side: str) -> tuple[float, float]:
+        """(position, velocity) of the gripper's driven finger joint."""
+        state = self.robot.joints
+        i = state.names.index(GRIPPER_JOINT[side])
+        return float(state.position[i]), float(state.velocity[i])
+
+    def grip_pose(self, side: str) -> np.ndarray:
+        """Grip-centre pose in base_link from the measured joints (the robot's own kinematics)."""
+        return self.chains[side].fk(self.joint_positions(side))
+
+    # --- commands -------------------------------------------------------------------------------
+    def controller(self, side: str) -> ArmController:
+        if side not in self.controllers:
+            chain = self.chains[side]
+            ctrl = ArmController(ARM_JOINTS[side], chain.effort, self.dt, computed=self.gains)
+            ctrl.hold(self.joint_positions(side))
+            self.controllers[side] = ctrl
+        return self.controllers[side]
+
+    def move_to(self, side: str, goal, speed: float = JOINT_SPEED) -> float:
+        """Joint-space move from the current set-point to ``goal``; returns its duration (s)."""
+        ctrl = self.controller(side)
+        start = ctrl.goal
+        trajectory = plan_joint_trajectory(start, goal, speed, JOINT_ACCELERATION)
+        ctrl.follow(trajectory, self.robot.time)
+        return trajectory.duration
+
+    def follow_path(self, side: str, waypoints, speed: float = LINE_SPEED) -> float:
+        ctrl = self.controller(side)
+        path = WaypointPath.at_speed([ctrl.goal, *waypoints], speed)
+        ctrl.follow(path, self.robot.time)
+        return path.duration
+
+    def hold_here(self, side: str) -> None:
+        self.controller(side).hold(self.joint_positions(side))
+
+    def arrived(self, side: str, tolerance: float = SETTLED) -> bool:
+        ctrl = self.controller(side)
+        return ctrl.done(self.robot.time) and ctrl.error(self.joint_positions(side)) < tolerance
+
+    # --- the 240 Hz loop ------------------------------------------------------------------------
+    def _step(self, dt: float) -> None:
+        if not self.controllers:
+            return
+        state = self.robot.joints
+        index = {n: i for i, n in enumerate(state.names)}
+        for side, ctrl in self.controllers.items():
+            idx = [index[n] for n in ARM_JOINTS[side]]
+            gravity, mass = self.robot.arm_dynamics(side)
+            tau = ctrl.update(self.robot.time, state.position[idx], state.velocity[idx], gravity, mass)
+            self.robot.arm_torques(side, tau)
+
+
+def arm_driver(context) -> ArmDriver:
+    driver = context.services.get("arms")
+    if driver is None:
+        driver = context.services["arms"] = ArmDriver(context.robot)
+    return driver
+
+
+# ------------------------------------------------------------------------------------------ helpers
+def to_current_base(point_base, odom_then, odom_now) -> np.ndarray:
+    """A point seen in base_link when the odometry read ``odom_then``, in base_link now (``odom_now``)."""
+    x, y, yaw = odom_then
+    c, s = math.cos(yaw), math.sin(yaw)
+    px, py, pz = point_base
+    world = np.array([x + c * px - s * py, y + s * px + c * py])
+    x2, y2, yaw2 = odom_now
+    c2, s2 = math.cos(yaw2), math.sin(yaw2)
+    d = world - np.array([x2, y2])
+    return np.array([c2 * d[0] + s2 * d[1], -s2 * d[0] + c2 * d[1], pz])
+
+
+def map_to_base(points_xy, pose) -> np.ndarray:
+    """Map-frame (x, y) points into base_link for a robot at ``pose`` (x, y, yaw)."""
+    x, y, yaw = pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    d = np.atleast_2d(np.asarray(points_xy, dtype=float)) - np.array([x, y])
+    return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+
+
+def robot_map_pose(context) -> np.ndarray:
+    """Where the robot believes it is: a localization service's estimate, else the odometry."""
+    localizer = context.services.get("localizer")
+    pose = getattr(localizer, "estimate", None) if localizer is not None else None
+    return np.asarray(pose if pose is not None else context.robot.odometry.pose, dtype=float)
+
+
+def blackboard_storage() -> dict:
+    return py_trees.blackboard.Blackboard.storage
+
+
+class ScriptedBehaviour(MissionBehaviour):
+    """A behaviour whose work is a generator: it yields while waiting, returns when done, raises
+    ManipulationFailure to fail. Every wait has a sim-time deadline."""
+
+    def initialise(self) -> None:
+        self._script: Iterator[None] | None = self.script()
+
+    def script(self) -> Iterator[None]:  # pragma: no cover - overridden
+        raise NotImplementedError
+        yield
+
+    def update(self) -> Status:
+        try:
+            next(self._script)
+            return Status.RUNNING
+        except StopIteration:
+            return Status.SUCCESS
+        except ManipulationFailure as failure:
+            return self.fail(str(failure))
+
+    def wait_for(self, condition, seconds: float, what: str) -> Iterator[None]:
+        deadline = self.context.now + seconds
+        while not condition():
+            if self.context.now > deadline:
+                raise ManipulationFailure(f"{what} took longer than {seconds:g} s")
+            yield
+
+    def pause(self, seconds: float) -> Iterator[None]:
+        until = self.context.now + seconds
+        while self.context.now < until:
+            yield
+
+    def move(self, arms: ArmDriver, side: str, duration: float, what: str, tolerance: float = SETTLED):
+        self.event("arm_motion", arm=side, motion=what, duration=round(duration, 2))
+        try:
+            yield from self.wait_for(lambda: arms.arrived(side, tolerance), duration + 2.0, what)
+        except ManipulationFailure:
+            error = arms.controller(side).goal - arms.joint_positions(side)
+            raise ManipulationFailure(f"{what}: the {side} arm stopped {np.max(np.abs(error)):.2f} rad short of its "
+                                      f"goal (joint errors {np.round(error, 2).tolist()})") from None
+
+    def bb_write(self, key: str, value: Any) -> None:
+        if not self.blackboard.is_registered(key=key, access=Access.WRITE):
+            self.blackboard.register_key(key=key, access=Access.WRITE)
+        self.blackboard.set(key, value)
+
+    def bb_read(self, key: str, default: Any = None) -> Any:
+        if not self.blackboard.is_registered(key=key, access=Access.READ):
+            self.blackboard.register_key(key=key, access=Access.READ)
+        return self.blackboard.get(key) if self.blackboard.exists(key) else default
+
+
+# ------------------------------------------------------------------------------------------ grasp
+@register
+class Grasp(ScriptedBehaviour):
+    """Grasp an upright object seen by find_object, lift it and hold it (success: held after the lift)."""
+
+    NAME = "grasp"
+    PARAMS = {"object": Param(str, kind="object", help="the object to grasp"),
+              "arm": Param(str, default="auto", help="auto | left | right"),
+              "hold_seconds": Param(float, default=2.5, help="hold the object up this long before succeeding")}
+
+    def script(self) -> Iterator[None]:
+        name = self.params["object"]
+        if self.params["arm"] not in ("auto", "left", "right"):
+            raise ManipulationFailure(f"unknown arm '{self.params['arm']}'; use auto, left or right")
+        detection = self.bb_read(f"detections/{name}")
+        if detection is None:
+            raise ManipulationFailure(f"no detection of the {name} on the blackboard; run find_object first")
+        if detection.get("standing", True) is False:
+            raise ManipulationFailure(f"the {name} is lying down; only upright objects can be grasped")
+        catalog = self.context.house.catalog.get(name)
+        radius = float(detection.get("radius") or (catalog.radius if catalog else 0.033))
+        height = float(detection.get("height") or (catalog.height if catalog else 0.12))
+        robot = self.context.robot
+        centre = to_current_base(detection["base"], detection.get("odom_pose", robot.odometry.pose),
+                                 robot.odometry.pose)
+        cylinder = gp.Cylinder(tuple(centre), radius, height)
+        arms = arm_driver(self.context)
+        plan, reasons = None, []
+        for side in gp.arm_order(name, centre, self.params["arm"]):
+            try:
+                plan = gp.plan_grasp(arms.ik[side], cylinder, side, PREPARE_POSE[side])
+                break
+            except gp.GraspPlanningError as error:
+                reasons.append(str(error))
+        if plan is None:
+            raise ManipulationFailure("; ".join(reasons))
+        side = plan.arm
+        self.event("grasp_plan", object=name, arm=side, grasp=plan.kind, centre=np.round(centre, 3).tolist())
+        robot.gripper(side, GRIPPER_OPEN, GRIP_FORCE)
+        yield from self.reach_pre_grasp(arms, side, plan, cylinder.bottom)
+        yield from self.move(arms, side, arms.follow_path(side, plan.approach_path), "the approach", 0.05)
+        # Close with a force limit until the fingers stall on the object.
+        robot.gripper(side, GRIPPER_CLOSED, GRIP_FORCE)
+        yield from self.pause(0.3)
+        yield from self.wait_for(lambda: abs(arms.grip_opening(side)[1]) < 0.05, 2.0, "closing the gripper")
+        yield from self.pause(0.2)
+        if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
+            robot.gripper(side, GRIPPER_OPEN, GRIP_FORCE)
+            yield from self.pause(0.4)
+            yield from self.move(arms, side, arms.follow_path(side, plan.approach_path[::-1]), "backing off", 0.1)
+            raise ManipulationFailure(f"the gripper closed on nothing: the {name} was not between the fingers")
+        yield from self.move(arms, side, arms.follow_path(side, plan.lift_path), "the lift", 0.08)
+        held_since = self.context.now
+        while self.context.now - held_since < self.params["hold_seconds"]:
+            if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
+                raise ManipulationFailure(f"the {name} slipped out of the {side} gripper")
+            yield
+        self.bb_write(HELD_KEY, {"object": name, "arm": side, "kind": plan.kind, "height": height,
+                                 "grip_above_bottom": plan.grip_above_bottom})
+        self.event("grasped", object=name, arm=side, grasp=plan.kind)
+
+    def reach_pre_grasp(self, arms: ArmDriver, side: str, plan: gp.GraspPlan, surface: float) -> Iterator[None]:
+        """From wherever the arm is: via the prepare pose (hand up in front of the body), over the surface if
+        the straight joint move would dip into it, to the pre-grasp pose."""
+        ik = arms.ik[side]
+        prepare = np.asarray(PREPARE_POSE[side], dtype=float)
+        yield from self.move(arms, side, arms.move_to(side, prepare), "raising the arm")
+        if gp.needs_raised_approach(ik, prepare, plan.q_pre_grasp, surface, clearance=0.06):
+            raised = plan.pre_grasp.copy()
+            raised[2, 3] += 0.08
+            over = ik.solve(raised, seed=plan.q_pre_grasp, rng=0)
+            if over.success:
+                yield from self.move(arms, side, arms.move_to(side, over.q), "reaching over the surface")
+        yield from self.move(arms, side, arms.move_to(side, plan.q_pre_grasp, speed=0.6), "the pre-grasp pose", 0.02)
+
+
+# ------------------------------------------------------------------------------------------ place
+@register
+class PlaceOn(ScriptedBehaviour):
+    """Put the held object down, upright, on a surface in reach: lower until contact, open, retreat."""
+
+    NAME = "place_on"
+    PARAMS = {"place": Param(str, default="", kind="place", help="the surface (a place of the house)"),
+              "location": Param(str, default="", kind="location", help="or: the surface this location faces")}
+
+    def script(self) -> Iterator[None]:
+        held = self.bb_read(HELD_KEY)
+        if not held:
+            raise ManipulationFailure("holding nothing (grasp first)")
+        house = self.context.house
+        place = self.params["place"]
+        if not place:
+            if not self.params["location"]:
+                raise ManipulationFailure("give a place or a location to put the object on")
+            place = house.location(self.params["location"]).place
+            if place is None:
+                raise ManipulationFailure(f"location '{self.params['location']}' faces no surface")
+        surface = house.place(place)
+        side, name = held["arm"], held["object"]
+        robot = self.context.robot
+        pose = robot_map_pose(self.context)
+        corners = map_to_base(surface.area.corners()[:, :2], pose)
+        others = []
+        for key, value in blackboard_storage().items():
+            if key.startswith("/detections/") and key != f"/detections/{name}" and isinstance(value, dict):
+                others.append(to_current_base(value["base"], value.get("odom_pose", robot.odometry.pose),
+                                              robot.odometry.pose)[:2])
+        arms = arm_driver(self.context)
+        try:
+            spot = gp.choose_place_spot(corners, side, others)
+            plan = gp.plan_place(arms.ik[side], side, spot, surface.height, held["grip_above_bottom"], held["kind"],
+                                 arms.joint_positions(side))
+        except gp.GraspPlanningError as error:
+            raise ManipulationFailure(f"cannot put the {name} on the {place}: {error}") from None
+        self.event("place_plan", object=name, place=place, spot=np.round(spot, 3).tolist())
+        yield from self.move(arms, side, arms.move_to(side, plan.q_pre_place, speed=0.6), "moving over the surface", 0.06)
+        # Lower along the line; contact shows as the hand lagging behind its reference.
+        arms.follow_path(side, plan.lower_path, speed=0.15)
+        ctrl = arms.controller(side)
+        deadline = self.context.now + ctrl.trajectory.duration + 2.0
+        release_z = plan.release[2, 3]
+        while True:
+            measured = arms.grip_pose(side)[2, 3]
+            reference = arms.chains[side].fk(ctrl.last_reference)[2, 3]
+            if reference < release_z - 0.005 and measured - reference > 0.006:
+                break   # touching the surface
+            if ctrl.done(self.context.now) and arms.arrived(side, 0.05):
+                break
+            if self.context.now > deadline:
+                raise ManipulationFailure("lowering the object took too long")
+            yield
+        arms.hold_here(side)
+        robot.gripper(side, GRIPPER_OPEN, GRIP_FORCE)
+        yield from self.pause(0.6)
+        yield from self.move(arms, side, arms.follow_path(side, plan.retreat_path), "the retreat", 0.08)
+        self.bb_write(HELD_KEY, None)
+        self.event("placed", object=name, place=place)
+
+
+# ------------------------------------------------------------------------------------------ hand-over
+@register
+class HandOver(ScriptedBehaviour):
+    """Hold the grasped object out in front of the robot at a person's hand height (about 1 m)."""
+
+    NAME = "hand_over"
+    PARAMS = {"height": Param(float, default=gp.HAND_OVER_HEIGHT, help="grip height above the floor (m)")}
+
+    def script(self) -> Iterator[None]:
+        held = self.bb_read(HELD_KEY)
+        if not held:
+            raise ManipulationFailure("holding nothing to hand over (grasp first)")
+        side = held["arm"]
+        arms = arm_driver(self.context)
+        try:
+            goal = gp.plan_hand_over(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
+        except gp.GraspPlanningError as error:
+            raise ManipulationFailure(str(error)) from None
+        yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "holding the object out")
+        if self.context.robot.joints.as_dict()[GRIPPER_JOINT[side]] < GRIPPER_CLOSED + CONTACT_MARGIN:
+            raise ManipulationFailure(f"the {held['object']} was dropped on the way")
+        self.event("held_out", object=held["object"], arm=side)
+
+
+@register
+class PrepareArms(ScriptedBehaviour):
+    """Raise an arm (or both) to the course's prepare pose: hand up in front of the body."""
+
+    NAME = "prepare_arms"
+    PARAMS = {"arm": Param(str, default="both", help="left | right | both")}
+
+    def script(self) -> Iterator[None]:
+        sides = ("left", "right") if self.params["arm"] == "both" else (self.params["arm"],)
+        arms = arm_driver(self.context)
+        duration = max(arms.move_to(side, PREPARE_POSE[side]) for side in sides)
+        yield from self.wait_for(lambda: all(arms.arrived(s) for s in sides), duration + 2.0, "raising the arms")
+
+
+# ------------------------------------------------------------------------------------------ stand-in
+@register
+class KnownObjectPose(MissionBehaviour):
+    """NOT perception: writes ``detections/<object>`` from where the house file puts the object (the pose
+    the simulator spawned it at), for grasping before find_object exists. Missions using it say so."""
+
+    NAME = "known_object_pose"
+    PARAMS = {"object": Param(str, kind="object")}
+
+    def update(self) -> Status:
+        name = self.params["object"]
+        placed = self.context.house.object(name)
+        odom = np.asarray(self.context.robot.odometry.pose, dtype=float)
+        base = map_to_base([placed.position[:2]], robot_map_pose(self.context))[0]
+        key = f"detections/{name}"
+        self.blackboard.register_key(key=key, access=Access.WRITE)
+        self.blackboard.set(key, {"base": [float(base[0]), float(base[1]), float(placed.position[2])],
+                                  "odom_pose": odom.tolist(), "height": placed.type.height,
+                                  "radius": placed.type.radius, "standing": True, "source": "house file"})
+        return Status.SUCCESS
