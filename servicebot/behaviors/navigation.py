@@ -30,6 +30,7 @@ from py_trees.common import Status
 from servicebot.behaviors.base import MissionBehaviour, Param
 from servicebot.behaviors.registry import register
 from servicebot.skills.localizer import GLOBAL, IDLE, Localizer, LocalizerConfig
+from servicebot.skills.particle_filter import ParticleFilterConfig
 from servicebot.skills.navigator import ARRIVED, FAILED, Navigator, NavigatorConfig
 from servicebot.skills.pose import Pose2D, wrap_angle
 
@@ -47,6 +48,34 @@ def nominal_start(house) -> tuple[float, float, float]:
         return tuple(house.start)
 
 
+def localization_map(house, resolution: float = 0.025):
+    """The particle filter's map: walls and furniture of the house file, cells occupied whose centre is inside.
+
+    The planning map (:func:`servicebot.house.occupancy_map`) grows every box by half a cell, which is
+    right for planning (conservative) but moves every surface up to a cell towards the robot; a
+    localizer that matches ranges against it is pulled away from whatever it faces (5 cm in front of
+    the kitchen counter at 0.05 m). Centre-inside cells at 0.025 m leave an unbiased error of at most
+    half a cell on every surface.
+    """
+    from servicebot.house import MAP_MARGIN
+    from servicebot.skills.gridmap import FREE, OCCUPIED, UNKNOWN, GridMap
+
+    cols = int(math.ceil((house.size[0] + 2 * MAP_MARGIN) / resolution))
+    rows = int(math.ceil((house.size[1] + 2 * MAP_MARGIN) / resolution))
+    grid = GridMap(np.full((rows, cols), UNKNOWN, dtype=np.int8), resolution, (-MAP_MARGIN, -MAP_MARGIN))
+    centres = grid.cell_centers()
+    inside = (centres[..., 0] > 0) & (centres[..., 0] < house.size[0]) & (centres[..., 1] > 0) & (
+        centres[..., 1] < house.size[1])
+    grid.data[inside] = FREE
+    for box in house.static_obstacles():
+        corners = box.corners()
+        (r0, c0), (r1, c1) = grid.world_to_cell(corners.min(axis=0)), grid.world_to_cell(corners.max(axis=0))
+        r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1 + 1, rows), min(c1 + 1, cols)
+        if r0 < r1 and c0 < c1:
+            grid.data[r0:r1, c0:c1][box.contains(centres[r0:r1, c0:c1])] = OCCUPIED
+    return grid
+
+
 class LocalizationService:
     """The shared localizer of a mission: ``estimate``, ``particles``, ``converged``, ``lost``, ``tick()``."""
 
@@ -54,9 +83,11 @@ class LocalizationService:
         from servicebot.house import occupancy_map
 
         self.context = context
-        self.grid = occupancy_map(context.house)
+        self.grid = occupancy_map(context.house)  # the planning map, shared with the navigator
+        self.localization_grid = localization_map(context.house)
         scan = context.robot.scan
-        self.localizer = Localizer(self.grid, scan.angles, config, rng=np.random.default_rng([seed, 77]))
+        self.localizer = Localizer(self.localization_grid, scan.angles, config or default_localizer_config(),
+                                   rng=np.random.default_rng([seed, 77]))
         self._last_feed = -math.inf
         self.observers: list = []  # callables(service) after every feed (e.g. an error sampler in tests)
         hook = getattr(context.robot, "on_physics_step", None)
@@ -104,6 +135,14 @@ class LocalizationService:
         if self._remove_hook is not None:
             self._remove_hook()
             self._remove_hook = None
+
+
+def default_localizer_config() -> LocalizerConfig:
+    """The course's filter with a likelihood sharp enough for centimetre tracking."""
+    return LocalizerConfig(filter=ParticleFilterConfig(n_particles=1000, beams=SIGMA_BEAMS[1], sigma=SIGMA_BEAMS[0]))
+
+
+SIGMA_BEAMS = (0.05, 90)
 
 
 def localization_service(context) -> LocalizationService:
