@@ -269,6 +269,8 @@ class Grasp(ScriptedBehaviour):
             yield from self.pause(0.4)
             yield from self.move(arms, side, arms.follow_path(side, plan.approach_path[::-1]), "backing off", 0.1)
             raise ManipulationFailure(f"the gripper closed on nothing: the {name} was not between the fingers")
+        # Where the hand really closed (it may sag below the plan): the place needs the object's bottom.
+        grip_above_bottom = float(arms.grip_pose(side)[2, 3] - cylinder.bottom)
         yield from self.move(arms, side, arms.follow_path(side, plan.lift_path), "the lift", 0.08)
         held_since = self.context.now
         while self.context.now - held_since < self.params["hold_seconds"]:
@@ -276,7 +278,7 @@ class Grasp(ScriptedBehaviour):
                 raise ManipulationFailure(f"the {name} slipped out of the {side} gripper")
             yield
         self.bb_write(HELD_KEY, {"object": name, "arm": side, "kind": plan.kind, "height": height,
-                                 "grip_above_bottom": plan.grip_above_bottom})
+                                 "grip_above_bottom": grip_above_bottom})
         self.event("grasped", object=name, arm=side, grasp=plan.kind)
 
     def reach_pre_grasp(self, arms: ArmDriver, side: str, plan: gp.GraspPlan, surface: float) -> Iterator[None]:
@@ -342,7 +344,7 @@ class PlaceOn(ScriptedBehaviour):
         while True:
             measured = arms.grip_pose(side)[2, 3]
             reference = arms.chains[side].fk(ctrl.last_reference)[2, 3]
-            if reference < release_z - 0.005 and measured - reference > 0.006:
+            if reference < release_z - 0.005 and measured - reference > 0.004:
                 break   # touching the surface
             if ctrl.done(self.context.now) and arms.arrived(side, 0.05):
                 break
