@@ -110,3 +110,28 @@ def test_overestimating_heuristics_are_refused():
         AStarPlanner(grid, None, 8, "manhattan")
     with pytest.raises(ValueError):
         AStarPlanner(grid, None, 8, "euclidean", unit_costs=True)
+
+
+def test_heap_pops_keys_in_order():
+    from servicebot.skills.astar import _heap_pop, _heap_push
+    rng = np.random.default_rng(4)
+    keys = rng.random(200)
+    heap_keys, heap_items = np.empty(200), np.empty(200, dtype=np.int32)
+    size = 0
+    for i, key in enumerate(keys):
+        size = _heap_push(heap_keys, heap_items, size, key, i)
+    popped = []
+    while size:
+        popped.append(_heap_pop(heap_keys, heap_items, size))
+        size -= 1
+    assert popped == np.argsort(keys).tolist()
+
+
+def test_kernel_reports_an_unreachable_goal_itself():
+    # The planner rejects this before searching (different regions); the kernel must still say so.
+    grid = grid_from_rows(["..#..",
+                           "..#..",
+                           "..#.."])
+    planner = AStarPlanner(grid, None, 4)
+    cost, path, expanded = planner._search((1, 0), (1, 4))
+    assert math.isinf(cost) and len(path) == 0 and expanded == 6  # the six cells left of the wall
