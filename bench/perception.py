@@ -12,8 +12,10 @@ Figures (medians unless said otherwise):
   detected object 0.6-1.5 m from the camera, whole in the image (not cut by the border, not occluded);
   baseline: the mean of the region's points (the course's centroid);
 * ``precision`` / ``recall`` over ``views``: a detection is right when it names an object on that surface and
-  lies within 3 cm of it; an object counts as present when at least 150 of its pixels are visible. With the
-  trained recognizer (the robot's configuration) and, as the baseline, without it (colour range + size check);
+  at least half of its mask lies on that object (``precision_3d_within_3cm`` also asks its centre to be
+  within 3 cm: objects cut by the border miss that more often); an object counts as present when at least
+  150 of its pixels are visible. With the trained recognizer at the robot's operating point (probability
+  >= 0.6) and, as the baseline, without it (colour range + size check);
 * ``recognizer_accuracy``: labels of every colour region of the views (truth from the renderer's object ids;
   clutter and stray pixels are "none"), against naming each region after its colour range;
 * ``segmentation_centroid_ms``: one 640x480 frame, HSV segmentation of the three target colours (opening,
@@ -82,9 +84,15 @@ def median_ms(fn, repeats: int) -> float:
     return float(np.median(times))
 
 
-def score(views, world_ids, catalog, recognizer):
-    """precision, recall, centre errors (ours, baseline) in mm for whole objects at 0.6-1.5 m."""
-    true_pos = false_pos = present = 0
+def score(views, world_ids, catalog, recognizer) -> dict:
+    """Detection counts and centre errors over the views.
+
+    A detection is *right* when it names an object staged in that view and at least half of its mask lies
+    on that object (the usual image-space match), each object matched once; it is *right in 3D* when its
+    centre is also within 3 cm of the true one. Centre errors (ours, baseline) are in mm for right
+    detections of whole objects (not cut by the border, not occluded) 0.6-1.5 m from the camera.
+    """
+    right = right_3d = wrong = present = found = 0
     ours, baseline = [], []
     for view in views:
         staged = [n for n in view.centres_map if n not in CLUTTER]
@@ -93,22 +101,25 @@ def score(views, world_ids, catalog, recognizer):
         matched = set()
         image = view.image
         for det in detect(image, catalog, recognizer):
-            if det.label in staged and det.label not in matched:
-                truth = view.centre_in_base(det.label)
-                error = float(np.linalg.norm(det.position_base - truth))
-                if error < MATCH_M:
-                    matched.add(det.label)
-                    true_pos += det.label in visible
-                    camera = image.base_from_camera[:3, 3]
-                    distance = float(np.linalg.norm(truth - camera))
-                    if 0.6 <= distance <= 1.5 and not det.touches_border and not det.occluded:
-                        ours.append(1e3 * error)
-                        surface = transform_points(image.base_from_camera, det.surface_centroid)
-                        baseline.append(1e3 * float(np.linalg.norm(surface - truth)))
-                    continue
-            false_pos += 1
-    return (true_pos / max(true_pos + false_pos, 1), true_pos / max(present, 1), np.array(ours), np.array(baseline),
-            true_pos, false_pos, present)
+            on_object = det.label in staged and (view.segmentation[det.mask] == world_ids[det.label]).mean() >= 0.5
+            if not on_object or det.label in matched:
+                wrong += 1
+                continue
+            matched.add(det.label)
+            right += 1
+            found += det.label in visible
+            truth = view.centre_in_base(det.label)
+            error = float(np.linalg.norm(det.position_base - truth))
+            right_3d += error < MATCH_M
+            distance = float(np.linalg.norm(truth - image.base_from_camera[:3, 3]))
+            if 0.6 <= distance <= 1.5 and not det.touches_border and not det.occluded:
+                ours.append(1e3 * error)
+                surface = transform_points(image.base_from_camera, det.surface_centroid)
+                baseline.append(1e3 * float(np.linalg.norm(surface - truth)))
+    detections = max(right + wrong, 1)
+    return {"precision": right / detections, "recall": found / max(present, 1),
+            "precision_3d": right_3d / detections, "right": right, "wrong": wrong, "present": present,
+            "ours": np.array(ours), "baseline": np.array(baseline)}
 
 
 def colour_range_accuracy(views, world_ids, targets) -> float:
@@ -152,8 +163,9 @@ def run(quick: bool = False) -> dict:
         views = list(seeded_views(stager, SEED, n_views))
         render_ms = 1e3 * (time.perf_counter() - t0) / n_views
         world_ids = dict(stager.world.object_ids)
-    precision_r, recall_r, ours_r, base_r, tp_r, fp_r, present = score(views, world_ids, catalog, recognizer)
-    precision, recall, ours, base, tp, fp, _ = score(views, world_ids, catalog, None)
+    with_recognizer = score(views, world_ids, catalog, recognizer)
+    colour_only = score(views, world_ids, catalog, None)
+    ours_r, base_r = with_recognizer["ours"], with_recognizer["baseline"]
 
     features, labels = [], []
     for view in views:
@@ -172,18 +184,19 @@ def run(quick: bool = False) -> dict:
     detection_ms = float(np.median([median_ms(lambda v=v: detect(v.image, catalog, recognizer), repeats)
                                     for v in frames]))
     out = {
-        "views": n_views, "objects_present": present,
+        "views": n_views, "objects_present": with_recognizer["present"],
         **stats(ours_r, "centroid_error_mm"),
         "centroid_within_1cm": round(float(np.mean(ours_r <= 10.0)), 4) if len(ours_r) else None,
         "centroids_measured": int(len(ours_r)),
         **stats(base_r, "baseline_surface_centroid_error_mm"),
         "centroid_error_ratio_baseline_over_ours": (round(float(np.median(base_r) / np.median(ours_r)), 1)
                                                     if len(ours_r) else None),
-        "precision": round(precision_r, 4), "recall": round(recall_r, 4),
-        "true_positives": tp_r, "false_positives": fp_r,
-        "baseline_precision_without_recognizer": round(precision, 4),
-        "baseline_recall_without_recognizer": round(recall, 4),
-        "baseline_false_positives_without_recognizer": fp,
+        "precision": round(with_recognizer["precision"], 4), "recall": round(with_recognizer["recall"], 4),
+        "precision_3d_within_3cm": round(with_recognizer["precision_3d"], 4),
+        "right_detections": with_recognizer["right"], "wrong_detections": with_recognizer["wrong"],
+        "baseline_precision_without_recognizer": round(colour_only["precision"], 4),
+        "baseline_recall_without_recognizer": round(colour_only["recall"], 4),
+        "baseline_wrong_detections_without_recognizer": colour_only["wrong"],
         "recognizer_accuracy": round(accuracy, 4), "recognizer_regions": len(labels),
         "baseline_colour_range_accuracy": round(colour_accuracy, 4),
         "segmentation_centroid_ms": round(seg_ms, 2), "baseline_course_recipe_ms": round(course_ms, 2),

@@ -34,6 +34,13 @@ RECOGNIZER_INFO = ASSETS / "recognizer.json"
 #: Catalog entries that are clutter: perception must say "none" to them, never name them.
 CLUTTER = ("orange ball", "red box", "yellow box")
 NONE_LABEL = "none"
+#: Colour regions smaller than this (px) are not named: an object 1.5 m away covers about 1000 px, and the
+#: few pixels of a sliver or a highlight say too little about hue and shape.
+MIN_REGION_PX = 100
+#: The recognizer probability from which a region counts as a detection (the robot's operating point).
+MIN_CONFIDENCE = 0.6
+#: Training views show the pringles lying more often than scenes do, so the network sees enough of them.
+TRAINING_LYING_PROBABILITY = 0.3
 
 
 @lru_cache(maxsize=4)
@@ -71,13 +78,14 @@ def pose_matrix(x: float, y: float, yaw: float) -> np.ndarray:
 
 
 def detect(image: RGBDImage, catalog: Mapping[str, object], recognizer: Recognizer | None = None,
-           map_pose: tuple[float, float, float] | None = None, min_confidence: float = 0.2) -> list[Detection]:
+           map_pose: tuple[float, float, float] | None = None,
+           min_confidence: float = MIN_CONFIDENCE) -> list[Detection]:
     """Every target object in one camera frame, most confident first, with centres in the base frame (and
     the map frame when ``map_pose``, the robot's (x, y, yaw), is given)."""
     targets = target_catalog(catalog, recognizer)
     T_map_base = pose_matrix(*map_pose) if map_pose is not None else None
     return detect_in_frame(image.bgr, image.depth, image.intrinsics, targets, image.base_from_camera, T_map_base,
-                           recognizer=recognizer, min_confidence=min_confidence)
+                           recognizer=recognizer, min_confidence=min_confidence, min_area=MIN_REGION_PX)
 
 
 # --- training on simulator renders ----------------------------------------------------------------------
@@ -87,29 +95,30 @@ def view_samples(view, targets: Mapping[str, object]) -> tuple[list[np.ndarray],
     names = {body: name for body, name in view.names_by_id.items() if name in targets}
     return region_training_samples(image.bgr, image.depth, image.intrinsics, targets,
                                    up_in_camera(image.base_from_camera), view.segmentation, names,
-                                   none_label=NONE_LABEL)
+                                   none_label=NONE_LABEL, min_area=MIN_REGION_PX)
 
 
-def sample_views(house: House, seed: int, views: int, clutter: tuple[str, ...] = CLUTTER):
-    """(features (N, F), labels) of ``views`` seeded sim renders with clutter and random light."""
+def sample_views(house: House, seed: int, views: int, clutter: tuple[str, ...] = CLUTTER, **staging):
+    """(features (N, F), labels) of ``views`` seeded sim renders with clutter and random light (``staging``:
+    options of :meth:`~servicebot.sim.perception_views.ViewStager.stage`)."""
     from servicebot.sim.perception_views import ViewStager, seeded_views
 
     targets = {n: house.catalog[n] for n in house.catalog if n not in clutter}
     features, labels = [], []
     with ViewStager(house, clutter, seed=seed) as stager:
-        for view in seeded_views(stager, seed, views):
+        for view in seeded_views(stager, seed, views, **staging):
             f, l = view_samples(view, targets)
             features += f
             labels += l
     return np.array(features), labels
 
 
-def train_from_sim(house: House, seed: int = 0, views: int = 300, test_views: int = 100, hidden: int = 32,
+def train_from_sim(house: House, seed: int = 0, views: int = 600, test_views: int = 100, hidden: int = 32,
                    epochs: int = 300) -> tuple[Recognizer, dict]:
     """Render ``views`` training views (seed ``seed``) and ``test_views`` fresh ones (seed ``seed + 1``),
     train the network on the first, measure it on the second. Returns the network and what to record."""
     t0 = time.perf_counter()
-    train_x, train_y = sample_views(house, seed, views)
+    train_x, train_y = sample_views(house, seed, views, lying_probability=TRAINING_LYING_PROBABILITY)
     test_x, test_y = sample_views(house, seed + 1, test_views)
     render_s = time.perf_counter() - t0
     targets = sorted({*train_y} - {NONE_LABEL})

@@ -43,7 +43,7 @@ from py_trees.common import Access, Status
 
 from servicebot.behaviors.base import MissionBehaviour, Param
 from servicebot.behaviors.registry import register
-from servicebot.perception import detect, load_recognizer, target_names
+from servicebot.perception import MIN_CONFIDENCE, detect, load_recognizer, target_names
 from servicebot.robot_spec import CAMERA
 from servicebot.skills.active_search import ActiveSearch, SearchStep
 from servicebot.skills.head_control import HeadController
@@ -202,7 +202,7 @@ class FindObject(MissionBehaviour):
         "object": Param(str, kind="object", help="the catalog object to find"),
         "place": Param(str, default="", help="a place or a location name; default: where the robot is"),
         "timeout": Param(float, default=120.0, help="sim seconds before giving up"),
-        "min_confidence": Param(float, default=0.6, help="recognizer probability to accept a detection"),
+        "min_confidence": Param(float, default=MIN_CONFIDENCE, help="recognizer probability to accept a detection"),
         "refine": Param(int, default=2, help="views to centre a detection cut by the border or occluded"),
     }
 
@@ -295,7 +295,8 @@ class FindObject(MissionBehaviour):
         self._views += 1
         pose_odom = np.asarray(robot.odometry.pose, dtype=float).copy()
         pose, source = map_pose(self.context)
-        detections = detect(image, self.context.house.catalog, self._recognizer, map_pose=pose)
+        detections = detect(image, self.context.house.catalog, self._recognizer, map_pose=pose,
+                            min_confidence=min(self.params["min_confidence"], MIN_CONFIDENCE))
         recorder = self.context.services.get("recorder")
         if recorder is not None:
             recorder.log_camera(image.rgb, image.depth)

@@ -8,8 +8,8 @@ box, a yellow box) and then, view after view, without running physics:
 1. picks a surface the house names a location for (desk, dining table, kitchen counter, low table, shelf);
 2. puts a random subset of the objects on it at free random spots (the pringles lying now and then), and
    parks the others far outside the house;
-3. stands the robot in front of it (the location's pose, moved back 0-0.55 m, sideways +-0.3 m, turned
-   +-20 deg), aims the head at a random point of the surface (a little off, so objects are cut by the image
+3. stands the robot in front of it, facing it as from its location, the near edge 0.3-0.8 m ahead
+   (objects 0.6-1.5 m from the camera), sideways +-0.3 m, turned +-20 deg; aims the head at a random point of the surface (a little off, so objects are cut by the image
    border too) and draws a random light direction;
 4. renders the head camera with PyBullet's segmentation mask.
 
@@ -31,6 +31,8 @@ from servicebot.sim.world import SimWorld
 from servicebot.skills.head_control import HeadController
 from servicebot.skills.kinematics import load_robot
 
+#: Furniture edge beyond a place's usable area (the house's place margins are 0.06-0.1 m).
+EDGE_MARGIN = 0.08
 #: Where unused objects wait: far outside the house (the camera sees at most 10 m).
 PARK_ORIGIN = (-60.0, -60.0)
 
@@ -116,7 +118,7 @@ class ViewStager:
     # --- one view ---------------------------------------------------------------------------------
     def stage(self, rng: np.random.Generator, place_index: int | None = None, target_probability: float = 0.85,
               clutter_count: tuple[int, int] = (1, 3), lying_probability: float = 0.15,
-              distance_back: tuple[float, float] = (-0.05, 0.55)) -> tuple[str, dict, dict]:
+              standoff: tuple[float, float] = (0.3, 0.8)) -> tuple[str, dict, dict]:
         """Arrange objects on a random surface; returns (place, centres_map, lying)."""
         location, place = self.surfaces[rng.integers(len(self.surfaces))] if place_index is None else \
             self.surfaces[place_index]
@@ -148,12 +150,15 @@ class ViewStager:
             self._put(name, (x, y, z), yaw, lie)
             centres[name] = np.array([x, y, z])
             lying[name] = lie
-        # The robot: in front of the surface, looking at a random point of it (slightly off).
+        # The robot: facing the surface as from its location, its near edge 0.3-0.8 m ahead (so the objects
+        # are 0.6-1.5 m from the camera), sideways +-0.3 m, turned +-20 deg.
         lx, ly, lyaw = location.pose
-        back = rng.uniform(*distance_back)
+        heading = np.array([math.cos(lyaw), math.sin(lyaw)])
+        extent = float(np.max(np.abs((area.corners() - np.asarray(area.center)) @ heading)))
+        back = extent + EDGE_MARGIN + rng.uniform(*standoff)
         side = rng.uniform(-0.3, 0.3)
-        x = lx - back * math.cos(lyaw) - side * math.sin(lyaw)
-        y = ly - back * math.sin(lyaw) + side * math.cos(lyaw)
+        x = area.center[0] - back * heading[0] - side * heading[1]
+        y = area.center[1] - back * heading[1] + side * heading[0]
         yaw = lyaw + math.radians(rng.uniform(-20, 20))
         aim = np.array([area.center[0] + c * rng.uniform(-0.5, 0.5) * area.size[0]
                         - s * rng.uniform(-0.5, 0.5) * area.size[1],
