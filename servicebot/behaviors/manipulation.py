@@ -46,6 +46,7 @@ JOINT_ACCELERATION = 2.0    # rad/s^2
 LINE_SPEED = 0.3            # rad/s in joint space along Cartesian lines (about 5 cm/s at the hand)
 SETTLED = 0.03              # rad: an arm this close to its goal has arrived
 HELD_KEY = "manipulation/held"
+COMPENSATE_DAMPING = True
 
 
 class ManipulationFailure(Exception):
@@ -88,7 +89,8 @@ class ArmDriver:
     def controller(self, side: str) -> ArmController:
         if side not in self.controllers:
             chain = self.chains[side]
-            ctrl = ArmController(ARM_JOINTS[side], chain.effort, self.dt, computed=self.gains)
+            damping = [self.tree.joints[n].damping for n in ARM_JOINTS[side]] if COMPENSATE_DAMPING else None
+            ctrl = ArmController(ARM_JOINTS[side], chain.effort, self.dt, computed=self.gains, damping=damping)
             ctrl.hold(self.joint_positions(side))
             self.controllers[side] = ctrl
         return self.controllers[side]

@@ -135,8 +135,10 @@ class ArmController:
     """
 
     def __init__(self, joint_names: Sequence[str], effort_limits: Sequence[float], dt: float,
-                 gains: Mapping[str, PIDGains] | None = None, computed: ComputedTorqueGains | None = None):
+                 gains: Mapping[str, PIDGains] | None = None, computed: ComputedTorqueGains | None = None,
+                 damping: Sequence[float] | None = None):
         self.joint_names = list(joint_names)
+        self.damping = np.zeros(len(self.joint_names)) if damping is None else np.asarray(damping, dtype=float)
         self.dt = float(dt)
         n = len(self.joint_names)
         self.effort = np.asarray(effort_limits, dtype=float)
@@ -193,7 +195,8 @@ class ArmController:
         inertia = np.asarray(inertia, dtype=float)
         if inertia.ndim == 2:
             wanted = self.acceleration_pid.update(q_d, q, qd, qd_d, qdd_d)
-            tau = np.clip(gravity + inertia @ wanted, -self.effort, self.effort)
+            tau = np.clip(gravity + inertia @ wanted + self.damping * np.asarray(qd, dtype=float),
+                          -self.effort, self.effort)
         else:
             if self.torque_pid is None:
                 raise ValueError("a diagonal inertia needs per-joint torque gains: pass gains=load_gains()")
