@@ -83,6 +83,16 @@ class HriBehaviour(MissionBehaviour):
         raise NotImplementedError
 
     # --- services -------------------------------------------------------------------------------
+    def warm_up(self, voice: bool = False, gestures: bool = False) -> None:
+        """From setup(): start loading the models this behaviour will need, in their workers."""
+        source = self.context.services.get("voice_input")
+        if voice and source is not None and hasattr(source, "warm_up"):
+            source.warm_up()
+        if gestures and self.context.robot is not None:
+            watcher = self.gestures()
+            if hasattr(watcher, "warm_up"):
+                watcher.warm_up()
+
     def language(self):
         language = self.context.services.get("language")
         if language is None:
@@ -186,6 +196,9 @@ class Listen(HriBehaviour):
     }
     WRITES = ("intent", "heard")
 
+    def setup(self, **kwargs) -> None:
+        self.warm_up(voice=True)
+
     def initialise(self) -> None:
         super().initialise()
         self.blackboard.unset("intent")  # a previous command must never be taken for this one
@@ -244,6 +257,9 @@ class ConfirmCommand(HriBehaviour):
     }
     READS = ("intent",)
     WRITES = ("confirmed_by",)
+
+    def setup(self, **kwargs) -> None:
+        self.warm_up(voice=True, gestures=self.params["gesture"])
 
     def initialise(self) -> None:
         super().initialise()
@@ -360,6 +376,9 @@ class WaitForGesture(HriBehaviour):
     def __init__(self, context, name=None, **params):
         super().__init__(context, name, **params)
         self.kinds = _gesture_kinds(self.params["kinds"])  # a bad name fails when the tree is built
+
+    def setup(self, **kwargs) -> None:
+        self.warm_up(gestures=True)
 
     def initialise(self) -> None:
         super().initialise()

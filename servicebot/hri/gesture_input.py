@@ -34,9 +34,16 @@ class GestureWatcher:
         # One hand is enough to answer the robot, and the pose model doubles the time per frame.
         return GestureRecognizer(max_hands=2, pose=False)
 
-    def _analyze(self, rgb: np.ndarray):
+    def _load(self) -> None:
         if self._recognizer is None:
             self._recognizer = self._make()
+
+    def warm_up(self) -> None:
+        """Load MediaPipe in the worker now (returns at once), so the first frame is not the slow one."""
+        self._worker.submit(self._load)
+
+    def _analyze(self, rgb: np.ndarray):
+        self._load()
         self.frames += 1
         return self._recognizer.analyze(rgb)
 

@@ -93,11 +93,14 @@ class _Decoder:
         self.language, self.backend, self.vosk_model = language, backend, vosk_model
         self._recognizer = recognizer
 
-    def __call__(self, samples: np.ndarray, grammar: str) -> str:
+    def load(self) -> None:
         if self._recognizer is None:
             from servicebot.hri.speech_in import make_recognizer
 
             self._recognizer = make_recognizer(self.backend, self.language, self.vosk_model)
+
+    def __call__(self, samples: np.ndarray, grammar: str) -> str:
+        self.load()
         if hasattr(self._recognizer, "recognize_detailed"):
             return self._recognizer.recognize_detailed(samples, grammar)[0]
         return self._recognizer.recognize(samples, grammar)
@@ -139,6 +142,11 @@ class ScriptedVoiceInput:
     def remaining(self) -> int:
         return len(self._items)
 
+    def warm_up(self) -> None:
+        """Load the recognizer in the worker now if a WAV file is to be decoded (returns at once)."""
+        if any(kind == "wav" for kind, _, _ in self._items):
+            self._worker.submit(self._decode.load)
+
     def request(self, grammar: str = "command") -> Listening:
         _check_grammar(grammar)
         listening = Listening(grammar)
@@ -172,7 +180,8 @@ class MicrophoneVoiceInput:
     """Live speech: utterances cut from an audio stream by voice activity, decoded as they end.
 
     ``frames`` makes the stream of 16 kHz mono int16 blocks (default: the microphone, read by
-    sounddevice); a test can pass blocks of a WAV file. The stream starts at the first request.
+    sounddevice); a test can pass blocks of a WAV file. The stream starts at :meth:`warm_up` (a
+    behaviour's setup) or the first request.
     """
 
     live = True
@@ -189,25 +198,37 @@ class MicrophoneVoiceInput:
         self._thread: threading.Thread | None = None
         self._stopping = threading.Event()
         self.error: str | None = None
+        self.requests: list[Listening] = []
+
+    def warm_up(self) -> None:
+        """Load the recognizer and open the stream now, so the first words are not lost (returns at once)."""
+        with self._lock:
+            self._start()
+
+    def _start(self) -> None:
+        if self._thread is None and not self.error:
+            self._thread = threading.Thread(target=self._run, name="servicebot-microphone", daemon=True)
+            self._thread.start()
 
     def request(self, grammar: str = "command") -> Listening:
         _check_grammar(grammar)
         listening = Listening(grammar)
+        self.requests.append(listening)
         with self._lock:
             if self._open is not None:
                 self._open.cancel()
             self._open = listening
             if self.error:
                 listening.finish(error=self.error)
-            elif self._thread is None:
-                self._thread = threading.Thread(target=self._run, name="servicebot-microphone", daemon=True)
-                self._thread.start()
+            else:
+                self._start()
         return listening
 
     def _run(self) -> None:
         from servicebot.hri.speech_in import segment_utterances
 
         try:
+            self._decode.load()
             for utterance in segment_utterances(self._frames(), self.gate):
                 if self._stopping.is_set():
                     break

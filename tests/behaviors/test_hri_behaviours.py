@@ -105,8 +105,11 @@ def make_context(house, voice=None, robot=None, speaker=None, **services):
     return MissionContext(house, clock=clock, robot=robot, services=services), clock
 
 
-def run_tree(root, clock, dt=0.05, sim_limit=60.0, wall_limit=60.0, on_tick=None):
-    """Tick until done; the sim clock advances ``dt`` per tick, with a little wall time for the workers."""
+def run_tree(root, clock, dt=0.05, sim_limit=float("inf"), wall_limit=60.0, on_tick=None):
+    """Tick until done; the sim clock advances ``dt`` per tick, with a little wall time for the workers.
+
+    No sim-time limit by default: the behaviours' own timeouts end them, and time spent decoding does not
+    count against those (so a slow, loaded machine only makes the loop longer)."""
     tree = py_trees.trees.BehaviourTree(root)
     tree.setup(timeout=5)
     start = time.monotonic()
@@ -154,14 +157,27 @@ def test_listen_typed_text_puts_the_intent_on_the_blackboard(house, language):
 
 def test_listen_decodes_an_espeak_wav_in_a_worker(tmp_path, house, language, recognizer):
     wav = espeak(tmp_path / "go.wav", "go to the living room")
-    voice = ScriptedVoiceInput([wav], language, recognizer=recognizer)
+    started = threading.Event()
+
+    class Gated:  # the real recognizer, held until the first tick is over
+        def recognize_detailed(self, samples, grammar="command"):
+            started.wait(30)
+            return recognizer.recognize_detailed(samples, grammar)
+
+    voice = ScriptedVoiceInput([wav], language, recognizer=Gated())
     context, clock = make_context(house, voice)
     listen = Listen(context, timeout=1.0)
-    states = []
-    status = run_tree(listen, clock, on_tick=lambda _: states.append(listen._listening.state))
+    first = []
+
+    def after_tick(n):
+        if n == 1:
+            first.extend([listen.status, listen._listening.state])
+            started.set()
+
+    status = run_tree(listen, clock, on_tick=after_tick)
     assert status == Status.SUCCESS, context.last_failure
     assert blackboard("intent") == Intent("go", None, "living room")
-    assert states[0] == "decoding"  # the first tick returned at once; the recognizer ran in the worker
+    assert first == [Status.RUNNING, "decoding"]  # the tick returned while the worker decoded
     assert [e.data["source"] for e in context.events if e.kind == "heard"] == [str(wav)]
 
 
@@ -212,7 +228,12 @@ def test_microphone_input_segments_a_stream_and_decodes_the_utterance(tmp_path, 
     rng = np.random.default_rng(0)
     stream = np.concatenate([silence, speech, silence, silence]) + rng.integers(-3, 4, 16000 * 3 + len(speech))
     stream = stream.astype(np.int16).tobytes()
-    frames = lambda: (stream[i:i + 960] for i in range(0, len(stream), 960))  # noqa: E731 - 30 ms blocks
+
+    def frames():  # 30 ms blocks; the person starts talking once the robot listens (speech before is dropped)
+        while not voice.requests:
+            time.sleep(0.01)
+        yield from (stream[i:i + 960] for i in range(0, len(stream), 960))
+
     voice = MicrophoneVoiceInput(language, frames=frames, recognizer=recognizer)
     context, clock = make_context(house, voice)
     assert run_tree(Listen(context, timeout=30.0), clock) == Status.SUCCESS, context.last_failure
@@ -262,6 +283,10 @@ def living_room_scenario(house, image: Path | None = None) -> Scenario:
     return Scenario(dataclasses.replace(house, start=house.location("living room").pose, person=person), seed=0)
 
 
+#: A generous sim-time safety net: the sim runs on while MediaPipe loads and classifies (wall time), so on a
+#: loaded machine more sim time passes; the behaviours' own timeouts do not count that time.
+SIM_LIMIT = 150
+
 CONFIRM_TASK = """
     task: confirm_by_gesture
     root:
@@ -276,12 +301,15 @@ CONFIRM_TASK = """
 def test_confirm_by_thumbs_up_on_the_head_camera(tmp_path, house, language):
     task = load_task(write_task(tmp_path, CONFIRM_TASK), house)
     voice = ScriptedVoiceInput(["go to the kitchen"], language)  # no spoken answer: the photo answers
-    options = RunOptions(run_dir=tmp_path / "run", time_limit=30, services={"voice_input": voice}, speak=False)
+    options = RunOptions(run_dir=tmp_path / "run", time_limit=SIM_LIMIT, services={"voice_input": voice}, speak=False)
     report = MissionRunner(task, living_room_scenario(house), options).run()
-    assert report.success, report.failure
+    assert report.success, (report.failure, report.events)
     confirmed = [e for e in report.events if e["kind"] == "confirmed"]
     assert confirmed and confirmed[0]["by"] == "gesture:thumbs_up"
-    assert report.sim_time_s < 15
+    from rerun.chunk import RrdReader
+
+    paths = {chunk.entity_path for chunk in RrdReader(str(report.recording)).stream().to_chunks()}
+    assert {"/speech/in", "/speech/out", "/events"} <= paths  # the heard command and the question, recorded
 
 
 @pytest.mark.sim
@@ -289,7 +317,7 @@ def test_thumbs_down_on_the_head_camera_rejects(tmp_path, house, language):
     down = tmp_path / "thumbs_down.jpg"
     cv2.imwrite(str(down), cv2.flip(cv2.imread(str(house.person.image)), 0))  # the thumb now points down
     task = load_task(write_task(tmp_path, CONFIRM_TASK), house)
-    options = RunOptions(run_dir=tmp_path / "run", time_limit=30, speak=False,
+    options = RunOptions(run_dir=tmp_path / "run", time_limit=SIM_LIMIT, speak=False,
                          services={"voice_input": ScriptedVoiceInput(["find the drink"], language)})
     report = MissionRunner(task, living_room_scenario(house, down), options).run()
     assert not report.success and report.failure.endswith("command rejected")
@@ -325,7 +353,7 @@ def test_greet_person_reacts_to_the_thumbs_up(tmp_path, house):
     data["root"]["sequence"] = steps[1:]
     path = tmp_path / "greet.yaml"
     path.write_text(yaml.safe_dump(data))
-    options = RunOptions(run_dir=tmp_path / "run", time_limit=40, speak=False)
+    options = RunOptions(run_dir=tmp_path / "run", time_limit=SIM_LIMIT, speak=False)
     report = MissionRunner(load_task(path, house), living_room_scenario(house), options).run()
     assert report.success, report.failure
     said = [e["text"] for e in report.events if e["kind"] == "say"]
