@@ -5,9 +5,10 @@
 
 Runs ``tasks/serve_command.yaml`` (listen -> confirm -> run the matching task) in the simulated house
 with that input and prints the same report as ``servicebot run --json``. The robot asks for
-confirmation; ``--reply`` is what the person answers, typed (default "yes" when only the command is
-given; further WAV files are spoken answers; with ``--reply ""`` nobody answers by voice and only a
-thumbs up seen by the head camera confirms).
+confirmation; ``--reply`` is what the person answers to that question, typed (default "yes" when only
+the command is given; a reply is never taken as a command). Further WAV files are said in order, to
+whatever the robot asks next. With ``--reply ""`` nobody answers by voice and only a thumbs up seen
+by the head camera confirms.
 
 The input options ``--text`` / ``--wav`` are also for ``servicebot run`` (any task that listens):
 :func:`add_voice_arguments` adds them to a parser, :func:`voice_services_from_args` turns them into the
@@ -74,10 +75,10 @@ def handle_command(args: argparse.Namespace) -> int:
     if args.command_text is not None and not args.command_text.strip():
         raise UserError('the command is empty; e.g. servicebot command "robot take the drink to the kitchen"')
     scenario = load_world_input(args)
-    said: list[str | Path] = [args.command_text] if args.command_text is not None else []
+    said: list = [args.command_text] if args.command_text is not None else []
     said += list(args.wav or [])  # the command or spoken answers, in order
     replies = args.reply if args.reply is not None else (["yes"] if len(said) == 1 else [])
-    said += [r for r in replies if r.strip()]
+    said += [("confirmation", r) for r in replies if r.strip()]  # answers only, never taken as a command
     voice = ScriptedVoiceInput(said, CommandLanguage.from_house(scenario.house))
     task = load_task(args.task, scenario.house)
     options = RunOptions(gui=args.gui, record=args.record, time_limit=args.time_limit, status_line=not args.json,

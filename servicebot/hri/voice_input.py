@@ -114,8 +114,9 @@ def _check_grammar(grammar: str) -> None:
 class ScriptedVoiceInput:
     """Typed texts and WAV files, said one per request in the order given.
 
-    ``items`` are strings (typed text) or paths (WAV files); ``Path`` objects are files, and so is a
-    string given through :meth:`from_lists` as a WAV. ``recognizer`` replaces the default pocketsphinx
+    ``items`` are strings (typed text) or ``Path`` objects (WAV files); an item may also be a pair
+    ``(grammar, item)``: then only a request with that grammar takes it (e.g. a typed "yes" kept for the
+    confirmation question, never taken as a command). ``recognizer`` replaces the default pocketsphinx
     one (tests, vosk).
     """
 
@@ -123,12 +124,16 @@ class ScriptedVoiceInput:
 
     def __init__(self, items: Iterable[str | Path], language: CommandLanguage, backend: str = "pocketsphinx",
                  vosk_model: str | None = None, recognizer=None):
-        self._items: list[tuple[str, str, np.ndarray | None]] = []
+        self._items: list[tuple[str, str, np.ndarray | None, str | None]] = []
         for item in items:
+            only_for = None
+            if isinstance(item, tuple):
+                only_for, item = item
+                _check_grammar(only_for)
             if isinstance(item, Path):
-                self._items.append(("wav", str(item), load_speech(item)))  # a bad file fails here, early
+                self._items.append(("wav", str(item), load_speech(item), only_for))  # a bad file fails here
             else:
-                self._items.append(("text", str(item), None))
+                self._items.append(("text", str(item), None, only_for))
         self._decode = _Decoder(language, backend, vosk_model, recognizer)
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="servicebot-listen")
         self.requests: list[Listening] = []
@@ -144,17 +149,18 @@ class ScriptedVoiceInput:
 
     def warm_up(self) -> None:
         """Load the recognizer in the worker now if a WAV file is to be decoded (returns at once)."""
-        if any(kind == "wav" for kind, _, _ in self._items):
+        if any(item[0] == "wav" for item in self._items):
             self._worker.submit(self._decode.load)
 
     def request(self, grammar: str = "command") -> Listening:
         _check_grammar(grammar)
         listening = Listening(grammar)
         self.requests.append(listening)
-        if not self._items:
-            listening.finish(state=EXHAUSTED)
+        index = next((i for i, item in enumerate(self._items) if item[3] in (None, grammar)), None)
+        if index is None:
+            listening.finish(state=EXHAUSTED)  # nothing (more) that answers this question
             return listening
-        kind, source, samples = self._items.pop(0)
+        kind, source, samples, _ = self._items.pop(index)
         if kind == "text":
             listening.finish(Heard(source, "typed"))
             return listening

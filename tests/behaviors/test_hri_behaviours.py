@@ -454,6 +454,12 @@ def test_voice_arguments_become_the_voice_input_service(tmp_path, house):
     voice = voice_services_from_args(args, house)["voice_input"]
     assert voice.remaining == 3
     assert voice.request().heard.text == "go to the kitchen" and voice.request("confirmation").heard.text == "yes"
+    # An answer kept for the confirmation question is never taken as a command.
+    language = CommandLanguage.from_house(house)
+    scripted = ScriptedVoiceInput(["go to the moon", ("confirmation", "yes")], language)
+    assert scripted.request().heard.text == "go to the moon"
+    assert scripted.request("command").state == "exhausted"
+    assert scripted.request("confirmation").heard.text == "yes"
     with pytest.raises(UserError, match="not a WAV file"):
         voice_services_from_args(parser.parse_args(["--wav", str(write_task(tmp_path, "x", "bad.wav"))]), house)
     voice.close()
