@@ -344,7 +344,7 @@ class NavigateTo(MissionBehaviour):
     def _forward_events(self) -> None:
         recorder = self.context.services.get("recorder")
         for kind, detail in self.navigator.drain_events():
-            if kind in ("plan", "replan", "avoid", "approach", "failed"):
+            if kind in ("plan", "replan", "avoid", "approach", "back_out", "failed"):
                 self.event(f"nav_{kind}", detail=detail)
             if kind == "plan" and recorder is not None and len(self.navigator.path) >= 2:
                 recorder.log_path("plan", self.navigator.path, [40, 120, 230])

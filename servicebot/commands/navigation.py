@@ -27,6 +27,8 @@ from servicebot.house import DEFAULT_HOUSE, Box, Furniture, load_house
 
 TASK_FILE = Path(__file__).resolve().parents[2] / "tasks" / "goto.yaml"
 DEFAULT_START_NOISE = (0.1, 0.1, 5.0)  # m, m, deg: uniform +- spread of the start pose
+GOTO_KEYS = ("success", "final_error_m", "final_heading_error_deg", "sim_time_s", "wall_time_s", "collisions",
+             "localization_rms_m")
 MAPPING_ROUTE = ("home", "living room", "kitchen", "entrance", "desk", "shelf", "table", "home")
 
 
@@ -73,13 +75,19 @@ class TruthProbe:
     def collisions(self) -> int:
         return sum(1 for c in self.world.collision_log if c.other == "wall" or c.other.startswith("furniture:"))
 
+    def wall_collisions(self) -> int:
+        return sum(1 for c in self.world.collision_log if c.other == "wall")
+
     def rms(self) -> float:
         return float(np.sqrt(np.mean(np.square(self.errors)))) if self.errors else float("nan")
 
 
 def run_goto(location: str, scenario, gui: bool = False, time_limit: float = 240.0, run_dir: Path | None = None,
-             status_line: bool = False) -> dict:
-    """One goto mission through the runner; the figures `servicebot goto --json` prints."""
+             status_line: bool = False, start: str = "") -> dict:
+    """One goto mission through the runner; the figures `servicebot goto --json` prints.
+
+    ``start`` names the location the robot is told it starts at (default: the house file's start).
+    """
     import servicebot.behaviors.navigation  # noqa: F401 - registers localize / navigate_to / go_home
     from servicebot.behaviors.runner import MissionRunner, RunOptions
     from servicebot.behaviors.task_file import load_task
@@ -87,7 +95,7 @@ def run_goto(location: str, scenario, gui: bool = False, time_limit: float = 240
     house = scenario.house
     if location not in house.locations:
         raise unknown_name("location", location, list(house.locations))
-    task = load_task(TASK_FILE, house, {"location": location})
+    task = load_task(TASK_FILE, house, {"location": location, "start": start})
     probes: list[TruthProbe] = []
 
     class ProbedRunner(MissionRunner):
@@ -106,7 +114,9 @@ def run_goto(location: str, scenario, gui: bool = False, time_limit: float = 240
     return {"success": bool(report.success), "final_error_m": round(math.hypot(pose[0] - goal[0], pose[1] - goal[1]), 4),
             "final_heading_error_deg": round(abs(heading), 3), "sim_time_s": round(report.sim_time_s, 2),
             "wall_time_s": round(report.wall_time_s, 2), "collisions": probe.collisions(),
-            "localization_rms_m": round(probe.rms(), 4), "failure": report.failure}
+            "localization_rms_m": round(probe.rms(), 4), "failure": report.failure,
+            "wall_collisions": probe.wall_collisions(),
+            "collided_with": sorted({c.other for c in probe.world.collision_log})}
 
 
 def handle_goto(args: argparse.Namespace) -> int:
@@ -123,7 +133,7 @@ def handle_goto(args: argparse.Namespace) -> int:
     result = run_goto(args.location, scenario, gui=args.gui, time_limit=args.time_limit, run_dir=run_dir,
                       status_line=not args.json)
     if args.json:
-        print(json.dumps({k: v for k, v in result.items() if k != "failure"}))
+        print(json.dumps({k: result[k] for k in GOTO_KEYS}))
     else:
         for key, value in result.items():
             print(f"{key:<24} {value}")

@@ -3,6 +3,8 @@
 One :class:`Navigator` drives the base to one goal pose at a time, from the localizer's *estimate* (never
 the ground truth) and the laser scan. Each call of :meth:`Navigator.step` returns ``(v, w)`` and a status:
 
+* **BACK_OUT** - a robot that starts too close to furniture to turn (at a location facing it) first
+  backs straight out along the way it came in (checked on the map with the base's half width).
 * **PLAN** - A* on the inflated cost map of the static map *plus* the obstacle layer (below), from the
   estimate to the goal; the cell path is smoothed by gradient descent (checked against the inflated map),
   resampled into waypoints, and given to the course's position controller. If no path exists, the robot
@@ -39,7 +41,11 @@ from servicebot.skills.pose import Pose2D, wrap_angle
 from servicebot.skills.position_control import ControllerConfig, PositionController, control_law
 from servicebot.skills.potential_fields import PotentialFieldConfig, PotentialFieldNavigator, obstacle_points
 
-PLAN, FOLLOW, AVOID, ARRIVED, FAILED, IDLE = "plan", "follow", "avoid", "arrived", "failed", "idle"
+PLAN, FOLLOW, AVOID, BACK_OUT, ARRIVED, FAILED, IDLE = ("plan", "follow", "avoid", "back_out", "arrived", "failed",
+                                                         "idle")
+
+
+NEIGHBOURHOOD = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
 
 
 def default_controller() -> ControllerConfig:
@@ -50,7 +56,11 @@ def default_controller() -> ControllerConfig:
 
 @dataclass
 class NavigatorConfig:
-    inflation_m: float = 0.25  # robot radius for the planner (0.3 m blocks locations next to furniture)
+    # The base is 0.42 m square but the hanging arms reach 0.31 m to the sides: plan with the arms' reach.
+    # That blocks the locations facing furniture (0.35 m from it), so the last stretch to a goal and the
+    # first one away from it are straight lines checked with the base's own half width instead.
+    inflation_m: float = 0.37  # fingers at (0.19, 0.31) m: 0.36 m from the centre when turning in place
+    approach_inflation_m: float = 0.22
     cost_radius_m: float = 0.5
     waypoint_spacing_m: float = 0.25
     controller: ControllerConfig = field(default_factory=default_controller)
@@ -63,14 +73,22 @@ class NavigatorConfig:
     clear_margin_m: float = 0.25  # a beam must pass this far beyond a mark to clear it
     clear_after_s: float = 40.0
     blocked_lookahead_m: float = 3.0
+    # A path is blocked when it passes closer than this to a marked cell: less than the planning
+    # inflation, so that a fresh plan has a margin and the jitter of a mark does not re-plan every scan.
+    blocked_inflation_m: float = 0.3
+    min_replan_period_s: float = 1.0
     # Avoidance and recovery.
     avoid_distance_m: float = 0.35  # unmapped return this close (from the base centre), ahead: avoid
     avoid_speed: float = 0.2
     avoid_clear_s: float = 1.0  # seconds without a close return before re-planning
     field_lookahead_m: float = 1.0
-    max_replans: int = 25
+    max_replans: int = 12  # recoveries per goal (re-plans because the layer grew are not counted)
     max_field_attempts: int = 4
     approach_m: float = 0.6  # the last stretch is straight along the goal heading
+    back_out_m: float = 0.45  # leaving a spot blocked on the planning map: straight back first
+    back_out_speed: float = 0.15
+    rotate_first_rad: float = math.radians(35)  # a new path this far off the heading: turn in place first
+    rotate_until_rad: float = math.radians(10)
     arrive_tolerance_m: float = 0.06  # estimate farther than this from the goal after the turn: approach again
     max_approaches: int = 3
 
@@ -111,7 +129,8 @@ class Navigator:
         self.path = np.zeros((0, 2))
         self.controller: PositionController | None = None
         self.field: PotentialFieldNavigator | None = None
-        self.replans = 0
+        self.replans = 0  # every re-plan for the current goal
+        self.recoveries = 0  # re-plans after avoiding, a local minimum or a failed plan (bounded)
         self.plans = 0
         self.field_attempts = 0
         self.approaches = 0
@@ -122,14 +141,21 @@ class Navigator:
         self._plan_map_dirty = True
         self._planner: AStarPlanner | None = None
         self._inflated: GridMap | None = None
+        self._approach_free: np.ndarray | None = None
+        self._back_out_from: np.ndarray | None = None
+        self._backed_out = False
+        self._rotating = False
+        self._last_plan_time = -math.inf
+        self._near_marks: np.ndarray | None = None
         self.events: list[tuple[str, str]] = []  # (kind, detail) since the caller last drained them
 
     # --- goals --------------------------------------------------------------------------------------
     def set_goal(self, goal) -> None:
         self.goal = Pose2D.of(goal)
         self.status, self.reason = PLAN, ""
-        self.replans = self.field_attempts = self.approaches = 0
+        self.replans = self.recoveries = self.field_attempts = self.approaches = 0
         self.controller = self.field = None
+        self._backed_out = False
         self.path = np.zeros((0, 2))
 
     def request_replan(self, why: str) -> None:
@@ -154,6 +180,10 @@ class Navigator:
         cells = cells[inside]
         hit = self.markable[cells[:, 0], cells[:, 1]]
         cells = cells[hit]
+        if len(cells):  # with the 8 neighbours: a surface seen at a glancing angle is continuous at once
+            cells = (cells[:, None, :] + NEIGHBOURHOOD[None]).reshape(-1, 2)
+            cells = cells[self.grid.in_bounds(cells)]
+            cells = cells[self.markable[cells[:, 0], cells[:, 1]]]
         new = bool((~self.marked[cells[:, 0], cells[:, 1]]).any()) if len(cells) else False
         self.marked[cells[:, 0], cells[:, 1]] = True
         self.last_seen[cells[:, 0], cells[:, 1]] = now
@@ -205,22 +235,33 @@ class Navigator:
         return False
 
     # --- planning -----------------------------------------------------------------------------------
-    def planning_map(self) -> tuple[GridMap, np.ndarray]:
-        """(inflated grid, cost map) of the static map plus the marked obstacles."""
+    def combined_map(self) -> GridMap:
+        """The static map with the marked obstacles occupied."""
         combined = GridMap(self.grid.data.copy(), self.grid.resolution, self.grid.origin)
         combined.data[self.marked] = OCCUPIED
+        return combined
+
+    def planning_map(self) -> tuple[GridMap, np.ndarray]:
+        """(inflated grid, cost map) of the static map plus the marked obstacles."""
+        combined = self.combined_map()
         return inflate(combined, self.config.inflation_m), cost_map(combined, self.config.cost_radius_m)
 
     def _planner_now(self) -> AStarPlanner:
         if self._plan_map_dirty or self._planner is None:
+            combined = self.combined_map()
+            self._approach_free = free_mask(inflate(combined, self.config.approach_inflation_m))
+            marks_only = GridMap(np.where(self.marked, OCCUPIED, 0).astype(np.int8), self.grid.resolution,
+                                 self.grid.origin)
+            self._near_marks = ~free_mask(inflate(marks_only, self.config.blocked_inflation_m))
             self._inflated, costs = self.planning_map()
             self._planner = AStarPlanner(self._inflated, costs, connectivity=8)
             self._blocked_inflated = ~free_mask(self._inflated)
             self._plan_map_dirty = False
         return self._planner
 
-    def _plan(self, pose: Pose2D) -> tuple[bool, str]:
+    def _plan(self, pose: Pose2D, now: float = 0.0) -> tuple[bool, str]:
         cfg = self.config
+        self._last_plan_time = now
         planner = self._planner_now()
         start = self._nearest_free(np.array([pose.x, pose.y]))
         if start is None:
@@ -241,7 +282,13 @@ class Navigator:
             smoothed = np.vstack([smoothed, goal])
         self.path = smoothed
         waypoints = resample_path(smoothed, cfg.waypoint_spacing_m)
+        previous = self.controller
         self.controller = PositionController(waypoints, self.goal.theta, cfg.controller)
+        if previous is not None:  # a re-plan while driving keeps the speed it had reached
+            self.controller.ramp = previous.ramp
+        # Turning in place is safe on the planning map (it keeps the arms' reach); driving off while
+        # turning sweeps forward, so a path that starts far off the heading starts with a turn in place.
+        self._rotating = abs(self._heading_error(pose, waypoints)) > cfg.rotate_first_rad
         self._note("plan", f"{result.length_m:.2f} m, {len(waypoints)} waypoints")
         return True, ""
 
@@ -255,12 +302,29 @@ class Navigator:
         if math.hypot(goal[0] - pose.x, goal[1] - pose.y) < self.config.approach_m:
             return None
         free = ~self._blocked_inflated
-        for back in (self.config.approach_m, 0.75 * self.config.approach_m, 0.5 * self.config.approach_m):
+        for back in (1.0, 1.3, 0.75, 1.6):
+            back *= self.config.approach_m
             line = goal - heading * np.linspace(back, 0.0, max(int(back / (self.grid.resolution / 2)), 2))[:, None]
             cells = self.grid.world_to_cell(line)
-            if self.grid.in_bounds(cells).all() and free[cells[:, 0], cells[:, 1]].all():
+            if not self.grid.in_bounds(cells).all():
+                continue
+            if free[cells[0, 0], cells[0, 1]] and self._approach_free[cells[:, 0], cells[:, 1]].all():
                 return line[0]
         return None
+
+    def _back_out_line_free(self, pose: Pose2D) -> bool:
+        heading = np.array([math.cos(pose.theta), math.sin(pose.theta)])
+        back = self.config.back_out_m
+        line = np.array([pose.x, pose.y]) - heading * np.linspace(0.05, back, 12)[:, None]
+        cells = self.grid.world_to_cell(line)
+        return bool(self.grid.in_bounds(cells).all() and self._approach_free[cells[:, 0], cells[:, 1]].all())
+
+    @staticmethod
+    def _heading_error(pose: Pose2D, waypoints: np.ndarray, ahead: float = 0.4) -> float:
+        d = np.hypot(waypoints[:, 0] - pose.x, waypoints[:, 1] - pose.y)
+        far = np.flatnonzero(d >= ahead)
+        target = waypoints[far[0]] if len(far) else waypoints[-1]
+        return wrap_angle(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.theta)
 
     def _nearest_free(self, xy: np.ndarray) -> np.ndarray | None:
         """The robot's cell, or the nearest free one within 0.6 m if it stands in an inflated zone."""
@@ -293,8 +357,7 @@ class Navigator:
         cells = self.grid.world_to_cell(pts)
         cells = cells[self.grid.in_bounds(cells)]
         # Only marked obstacles can newly block a path planned on the static map.
-        near_marks = self._blocked_inflated[cells[:, 0], cells[:, 1]]
-        return bool(near_marks.any())
+        return bool(self._near_marks[cells[:, 0], cells[:, 1]].any())
 
     # --- the loop -----------------------------------------------------------------------------------
     def step(self, estimate, scan, dt: float, now: float) -> NavStep:
@@ -309,10 +372,25 @@ class Navigator:
             close_ahead = self._unmapped_close_ahead(pose, scan)
             if self.status == FOLLOW and close_ahead:
                 self._enter_avoid(pose, now, "an obstacle the map does not know is right ahead")
-            elif self.status == FOLLOW and new_marks and self.path_blocked(pose):
-                self._replan_or_fail("the path is blocked by an obstacle the map does not know")
+            elif (self.status == FOLLOW and new_marks and now - self._last_plan_time >= cfg.min_replan_period_s
+                  and self.path_blocked(pose)):
+                # Routine: the layer grew as more of an obstacle came into view (not a recovery).
+                self._replan_or_fail("the path is blocked by an obstacle the map does not know", counted=False)
+        if self.status == PLAN and not self._backed_out:
+            self._backed_out = True
+            self._planner_now()
+            rc = self.grid.world_to_cell(np.array([pose.x, pose.y]))
+            inside = bool(self.grid.in_bounds(rc))
+            if inside and self._blocked_inflated[rc[0], rc[1]] and self._back_out_line_free(pose):
+                self._note("back_out", "too close to an obstacle to turn: backing out first")
+                self.status, self._back_out_from = BACK_OUT, np.array([pose.x, pose.y])
+        if self.status == BACK_OUT:
+            if math.hypot(pose.x - self._back_out_from[0], pose.y - self._back_out_from[1]) >= cfg.back_out_m:
+                self.status = PLAN
+            else:
+                return NavStep(-cfg.back_out_speed, 0.0, BACK_OUT, "")
         if self.status == PLAN:
-            ok, why = self._plan(pose)
+            ok, why = self._plan(pose, now)
             if ok:
                 self.status = FOLLOW
             elif why.startswith("no path") and self.field_attempts < cfg.max_field_attempts:
@@ -322,6 +400,12 @@ class Navigator:
                 return self._fail(f"no path to the goal: {why}")
         if self.status == AVOID:
             return self._avoid_step(pose, scan, now, close_ahead)
+        if self.status == FOLLOW and self._rotating:
+            error = self._heading_error(pose, self.controller.waypoints)
+            if abs(error) > cfg.rotate_until_rad:
+                c = cfg.controller
+                return NavStep(0.0, c.w_max * (2.0 / (1.0 + math.exp(-error / c.beta)) - 1.0), FOLLOW, "turning")
+            self._rotating = False
         if self.status == FOLLOW:
             v, w = self.controller.step(pose, dt)
             if self.controller.done:
@@ -390,9 +474,10 @@ class Navigator:
                            cfg.controller.beta)
         return NavStep(v, w, AVOID, "")
 
-    def _replan_or_fail(self, why: str) -> None:
+    def _replan_or_fail(self, why: str, counted: bool = True) -> None:
         self.replans += 1
-        if self.replans > self.config.max_replans:
+        self.recoveries += int(counted)
+        if self.recoveries > self.config.max_replans:
             self._fail(f"gave up after {self.config.max_replans} re-plans ({why})")
             return
         self._note("replan", why)
@@ -407,4 +492,5 @@ class Navigator:
         self.events.append((kind, detail))
 
 
-__all__ = ["Navigator", "NavigatorConfig", "NavStep", "PLAN", "FOLLOW", "AVOID", "ARRIVED", "FAILED", "IDLE"]
+__all__ = ["Navigator", "NavigatorConfig", "NavStep", "PLAN", "FOLLOW", "AVOID", "BACK_OUT", "ARRIVED", "FAILED",
+           "IDLE"]
