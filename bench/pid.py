@@ -1,4 +1,14 @@
-"""PID benchmark: per-joint step response of the arm joints on a numpy model of each joint's load.
+"""PID benchmark: per-joint step responses of the arm joints in PyBullet under gravity, and on a numpy model.
+
+Simulator (``run``). The robot stands at home; both arms are brought to the course's prepare pose by the
+controller, then every arm joint in turn gets a set-point step of +0.2 rad (the others hold) for 3 s at
+240 Hz: overshoot, settling time (2 % band, at least 2 mm... 0.002 rad), steady-state error (mean |e| over
+the last 0.5 s) and the largest motion the step caused in the other joints of that arm. Ours is the
+computed-torque PID of servicebot.skills.arm_control (what the manipulation behaviours run); the baseline
+in the same run is the per-joint torque PID below (gains file, G(q), M_ii caps) in the same simulator.
+
+Numpy model (``numpy_model``), kept for comparison: per-joint step response of the arm joints on a numpy
+model of each joint's load.
 
 Plant. For every arm joint, everything beyond it turns as one rigid body about its axis (the other joints
 held): the inertia and gravity torque come from the URDF's masses (servicebot.skills.joint_load), plus the
@@ -97,7 +107,8 @@ def write_gains(path=DEFAULT_GAINS) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def run(quick: bool = False) -> dict:
+def numpy_model(quick: bool = False) -> dict:
+    """Step responses on the numpy rigid-joint model (the comparison for the simulator runs)."""
     tree = load_robot()
     gains = load_gains()
     design, _ = _design_inertias(tree)
@@ -141,6 +152,119 @@ def run(quick: bool = False) -> dict:
     out["random_poses"] = {"cases": cases, "fallback_without_inertia_meet_targets": fixed_ok / cases,
                            "inertia_aware_meet_targets": aware_ok / cases}
     out["joint_count"] = len(per_joint)
+    return _json_safe(out)
+
+
+# ------------------------------------------------------------------------------------------ simulator
+SIM_SETTLE = 1.0      # s at the prepare pose before each step
+
+
+def _sim_steps(controller: str, sides, duration: float) -> dict:
+    """Step every arm joint by STEP from the prepare pose in PyBullet under gravity.
+
+    ``controller``: "computed_torque" (servicebot.skills.arm_control with the full mass matrix, G(q) and
+    damping cancellation: what the behaviours use) or "joint_pid" (JointPID in torque units with the gains
+    file, G(q) feed-forward and M_ii(q) caps: the per-joint design of the numpy model).
+    """
+    from dataclasses import replace
+
+    from servicebot.house import load_house
+    from servicebot.robot_spec import ARM_JOINTS, PREPARE_POSE
+    from servicebot.sim.interface import RobotInterface
+    from servicebot.sim.world import SimWorld
+    from servicebot.skills.arm_control import ArmController, ComputedTorqueGains
+
+    house = load_house()
+    house = replace(house, start=house.location("home").pose)
+    world = SimWorld(house, seed=0)
+    try:
+        robot = RobotInterface(world)
+        tree = load_robot()
+        gains = load_gains()
+        ctrls = {}
+        for side in sides:
+            chain = arm_chain(tree, side)
+            damping = [tree.joints[n].damping for n in ARM_JOINTS[side]]
+            ctrls[side] = ArmController(ARM_JOINTS[side], chain.effort, DT, gains=gains,
+                                        computed=ComputedTorqueGains.from_yaml(), damping=damping)
+        log: dict = {}
+
+        def hook(dt):
+            state = robot.joints
+            index = {n: i for i, n in enumerate(state.names)}
+            for side, ctrl in ctrls.items():
+                idx = [index[n] for n in ARM_JOINTS[side]]
+                q, qd = state.position[idx], state.velocity[idx]
+                if controller == "computed_torque":
+                    gravity, mass = robot.arm_dynamics(side)
+                    tau = ctrl.update(world.time, q, qd, gravity, mass)
+                else:
+                    tau = ctrl.update(world.time, q, qd, robot.gravity_torques(side), robot.arm_inertia(side))
+                robot.arm_torques(side, tau)
+                log.setdefault(side, []).append(q.copy())
+
+        from servicebot.skills.trajectory import plan_joint_trajectory
+
+        joints = robot.joints.as_dict()
+        for side, ctrl in ctrls.items():
+            rest = [joints[n] for n in ARM_JOINTS[side]]
+            ctrl.follow(plan_joint_trajectory(rest, PREPARE_POSE[side], 1.0, 2.0), world.time)
+        robot.on_physics_step(hook)
+        world.step(seconds=2.5)
+        out = {}
+        for side in sides:
+            for j, name in enumerate(ARM_JOINTS[side]):
+                base = np.array(PREPARE_POSE[side], dtype=float)
+                for s2, ctrl in ctrls.items():
+                    ctrl.hold(PREPARE_POSE[s2])
+                world.step(seconds=SIM_SETTLE)
+                target = base.copy()
+                target[j] += STEP
+                log.clear()
+                ctrls[side].hold(target)
+                world.step(seconds=duration)
+                q = np.array(log[side])
+                error = target[j] - q[:, j]
+                times = np.arange(1, len(q) + 1) * DT
+                band = max(0.02 * STEP, 0.002)
+                outside = np.nonzero(np.abs(error) > band)[0]
+                settling = 0.0 if len(outside) == 0 else float(times[min(outside[-1] + 1, len(q) - 1)])
+                if len(outside) and outside[-1] == len(q) - 1:
+                    settling = float("inf")
+                others = np.delete(q - base, j, axis=1)
+                out[name] = {"overshoot": max(0.0, float(np.max(-error))) / STEP, "settling_time_s": settling,
+                             "steady_state_error_rad": float(np.mean(np.abs(error[times >= times[-1] - 0.5]))),
+                             "max_coupling_rad": float(np.max(np.abs(others)))}
+        return out
+    finally:
+        world.close()
+
+
+def _summary(per_joint: dict) -> dict:
+    finite = [r["settling_time_s"] for r in per_joint.values()]
+    return {"joint_count": len(per_joint), "meet_targets": sum(_meets(r) for r in per_joint.values()),
+            "worst_overshoot": max(r["overshoot"] for r in per_joint.values()),
+            "worst_settling_time_s": max(finite),
+            "worst_steady_state_error_rad": max(r["steady_state_error_rad"] for r in per_joint.values())}
+
+
+def run(quick: bool = False) -> dict:
+    """PyBullet step responses of every arm joint (ours, and the per-joint torque PID as the baseline), and
+    the numpy model's figures for comparison."""
+    sides = ("left",) if quick else ("left", "right")
+    duration = 1.5 if quick else 3.0
+    ours = _sim_steps("computed_torque", sides, duration)
+    out: dict = {"step_rad": STEP, "control_hz": round(1 / DT), "targets": TARGETS, "simulator": {
+        "controller": "computed-torque PID: tau = G(q) + M(q) (qdd_d + PID) + B qd (servicebot.skills.arm_control)",
+        "joints": ours, **_summary(ours), "all_joints_meet_targets": all(_meets(r) for r in ours.values())}}
+    if not quick:
+        baseline = _sim_steps("joint_pid", sides, duration)
+        out["simulator_baseline_joint_pid"] = {
+            "controller": "per-joint torque PID, gains file, G(q) feed-forward, M_ii(q) caps (servicebot.skills.pid)",
+            **_summary(baseline)}
+    model = numpy_model(quick=True)
+    out["numpy_model"] = {k: model[k] for k in ("all_joints_meet_targets", "worst_overshoot", "worst_settling_time_s",
+                                                 "worst_steady_state_error_rad")}
     return _json_safe(out)
 
 

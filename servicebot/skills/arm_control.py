@@ -9,7 +9,13 @@ the arm's measured joint positions and velocities and two terms of the arm's own
 With the full matrix the control law is the textbook computed-torque PID:
 
     a   = qdd_d + Kp e + Ki sum(e) dt + Kd (qd_d - qd)        (per joint, e = q_d - q: a JointPID)
-    tau = G(q) + M(q) a
+    tau = G(q) + M(q) a + B qd
+
+B qd cancels the joints' viscous damping (the URDF's ``damping``). PyBullet applies that damping
+explicitly, from the last step's velocity; on the light wrist links (apparent inertia ~2e-4 kg m^2 against
+B = 0.05 N m s) B dt / I is near the explicit-Euler limit of 2, and in the coupled roll mode of la_5 / la_7
+beyond it: without the cancellation the wrist jittered in bursts of 0.2 rad during slow Cartesian approaches.
+A saturated motor keeps its joint's integral (anti-windup at the torque limit).
 
 The PID acts in acceleration units, so the same gains (Kp = w^2, Kd = 2 w, Ki = w^3 / 10: both poles at -w,
 critically damped) suit a heavy shoulder and a light wrist alike, and M(q) turns the wanted accelerations
@@ -145,7 +151,7 @@ class ArmController:
         self.computed = computed or ComputedTorqueGains()
         acceleration_gains = {name: self.computed.pid_gains() for name in self.joint_names}
         self.acceleration_pid = JointPID(self.joint_names, acceleration_gains, [self.computed.max_acceleration] * n,
-                                         dt, integral_zone=None)
+                                         dt)
         self.torque_pid = JointPID(self.joint_names, gains, self.effort, dt) if gains is not None else None
         self.trajectory: Trajectory | None = None
         self.started = 0.0
@@ -194,9 +200,13 @@ class ArmController:
         gravity = np.asarray(gravity, dtype=float)
         inertia = np.asarray(inertia, dtype=float)
         if inertia.ndim == 2:
+            integral = self.acceleration_pid.integral.copy()
             wanted = self.acceleration_pid.update(q_d, q, qd, qd_d, qdd_d)
-            tau = np.clip(gravity + inertia @ wanted + self.damping * np.asarray(qd, dtype=float),
-                          -self.effort, self.effort)
+            raw = gravity + inertia @ wanted + self.damping * np.asarray(qd, dtype=float)
+            tau = np.clip(raw, -self.effort, self.effort)
+            # Anti-windup at the motors: a joint whose torque is saturated keeps its old integral.
+            saturated = raw != tau
+            self.acceleration_pid.integral = np.where(saturated, integral, self.acceleration_pid.integral)
         else:
             if self.torque_pid is None:
                 raise ValueError("a diagonal inertia needs per-joint torque gains: pass gains=load_gains()")
