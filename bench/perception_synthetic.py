@@ -42,7 +42,8 @@ scene = importlib.util.module_from_spec(_spec)
 sys.modules[_spec.name] = scene  # dataclasses look their module up while the file runs
 _spec.loader.exec_module(scene)
 
-CATALOG = load_catalog(ASSETS / "objects.yaml")
+# The objects perception looks for; the catalog's clutter entries are for the sim-trained recognizer.
+CATALOG = {n: t for n, t in load_catalog(ASSETS / "objects.yaml").items() if n in ("drink", "pringles", "apple")}
 K = CameraIntrinsics.from_fov(640, 480, math.radians(60))
 TABLE = scene.Table((0.2, 2.2), (-1.0, 1.0), 0.75)
 NAMES = ("drink", "pringles", "apple")  # shape indices 0, 1, 2 in every view

@@ -113,7 +113,7 @@ def sample_views(house: House, seed: int, views: int, clutter: tuple[str, ...] =
     return np.array(features), labels
 
 
-def train_from_sim(house: House, seed: int = 0, views: int = 600, test_views: int = 100, hidden: int = 32,
+def train_from_sim(house: House, seed: int = 0, views: int = 1200, test_views: int = 100, hidden: int = 48,
                    epochs: int = 300) -> tuple[Recognizer, dict]:
     """Render ``views`` training views (seed ``seed``) and ``test_views`` fresh ones (seed ``seed + 1``),
     train the network on the first, measure it on the second. Returns the network and what to record."""

@@ -161,9 +161,9 @@ def register(subparsers) -> None:
     train = subparsers.add_parser("train-recognizer", help="render sim views, train the object recognizer, save it",
                                   description=__doc__)
     train.add_argument("--seed", type=int, default=0, help="seed of the training views (fresh test views: seed + 1)")
-    train.add_argument("--views", type=int, default=600, help="training views to render")
+    train.add_argument("--views", type=int, default=1200, help="training views to render")
     train.add_argument("--test-views", type=int, default=100, help="fresh views to measure accuracy on")
-    train.add_argument("--hidden", type=int, default=32, help="hidden units")
+    train.add_argument("--hidden", type=int, default=48, help="hidden units")
     train.add_argument("--epochs", type=int, default=300)
     train.add_argument("--house", type=Path, default=None, help="house file (default: assets/house.yaml)")
     train.add_argument("--out", type=Path, help="weights file (default assets/recognizer.npz, info beside it)")

@@ -7,7 +7,8 @@ from servicebot.house import ASSETS, load_catalog
 from servicebot.skills.color_segmentation import (bgr_to_hsv, clean_mask, connected_regions, hsv_mask,
                                                   segment_catalog, segment_color, split_wrapping_range)
 
-CATALOG = load_catalog(ASSETS / "objects.yaml")
+# The objects perception looks for; the catalog's clutter entries are for the sim-trained recognizer.
+CATALOG = {n: t for n, t in load_catalog(ASSETS / "objects.yaml").items() if n in ("drink", "pringles", "apple")}
 
 
 def bgr_of(rgb01):

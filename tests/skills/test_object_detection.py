@@ -11,7 +11,8 @@ from servicebot.skills.recognizer import train_recognizer
 
 from synthetic_scene import Cylinder, Sphere, Table, camera_frame_point, look_at, render
 
-CATALOG = load_catalog(ASSETS / "objects.yaml")
+# The objects perception looks for; the catalog's clutter entries are for the sim-trained recognizer.
+CATALOG = {n: t for n, t in load_catalog(ASSETS / "objects.yaml").items() if n in ("drink", "pringles", "apple")}
 K = CameraIntrinsics.from_fov(640, 480, math.radians(60))
 TABLE = Table((0.3, 2.5), (-0.8, 0.8), 0.75)
 DRINK = CATALOG["drink"]
