@@ -3,3 +3,4 @@ from servicebot.behaviors import basic  # noqa: F401
 from servicebot.behaviors import hri  # noqa: F401
 from servicebot.behaviors import perception  # noqa: F401
 from servicebot.behaviors import manipulation  # noqa: F401
+from servicebot.behaviors import navigation  # noqa: F401
