@@ -61,8 +61,9 @@ VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
 #: The two decoding passes (see the module docstring): dithered, then also with silence made costly.
 #: ``topn`` 8 (default 4): score each frame with the 8 best Gaussians of the semi-continuous model rather
 #: than 4. Measured on bench/hri.py's set (seed 0) and two held-out sets (seeds 1, 2), 216 utterances:
-#: 197 -> 202 exact intents (91.2 -> 93.5 %), ~20 % more decode time. Other settings tried and not kept:
-#: wider beams (61/72), wip/pip changes, batch CMN, padding or trimming silence, voting over dither seeds.
+#: 197 -> 201 exact intents (91.2 -> 93.1 %; the bench's own set 69 -> 70 of 72), ~20 % more decode time.
+#: Tried and not kept: wider beams (61/72), wip / pip / lw changes, fillprob, batch CMN, padding or trimming
+#: the silence around the speech, voting over dither seeds or settings (the errors are systematic).
 POCKETSPHINX_FIRST_PASS = {"dither": True, "seed": 1, "topn": 8}
 POCKETSPHINX_SECOND_PASS = {"dither": True, "seed": 1, "silprob": 1e-10, "topn": 8}
 #: How far (in words) a rescoring candidate may be from the first-pass hypothesis.
