@@ -347,13 +347,16 @@ class PlaceOn(ScriptedBehaviour):
             measured = arms.grip_pose(side)[2, 3]
             reference = arms.chains[side].fk(ctrl.last_reference)[2, 3]
             if reference < release_z - 0.005 and measured - reference > 0.004:
-                break   # touching the surface
+                stop = "contact"   # the object touches the surface: the hand lags its reference
+                break
             if ctrl.done(self.context.now) and arms.arrived(side, 0.05):
+                stop = "end of the line"
                 break
             if self.context.now > deadline:
                 raise ManipulationFailure("lowering the object took too long")
             yield
         arms.hold_here(side)
+        self.event("lowered", stop=stop, above_release_m=round(float(arms.grip_pose(side)[2, 3] - release_z), 4))
         robot.gripper(side, GRIPPER_OPEN, GRIP_FORCE)
         yield from self.pause(0.6)
         yield from self.move(arms, side, arms.follow_path(side, plan.retreat_path), "the retreat", 0.08)
@@ -383,6 +386,29 @@ class HandOver(ScriptedBehaviour):
         if self.context.robot.joints.as_dict()[GRIPPER_JOINT[side]] < GRIPPER_CLOSED + CONTACT_MARGIN:
             raise ManipulationFailure(f"the {held['object']} was dropped on the way")
         self.event("held_out", object=held["object"], arm=side)
+
+
+@register
+class Carry(ScriptedBehaviour):
+    """Bring the held object in close to the body for driving (the hand ~0.3 m ahead of the base centre
+    instead of ~0.5 m after a grasp), keeping it upright and lifted."""
+
+    NAME = "carry"
+    PARAMS = {"height": Param(float, default=0.95, help="grip height above the floor (m)")}
+
+    def script(self) -> Iterator[None]:
+        held = self.bb_read(HELD_KEY)
+        if not held:
+            raise ManipulationFailure("holding nothing to carry (grasp first)")
+        side = held["arm"]
+        arms = arm_driver(self.context)
+        try:
+            goal = gp.plan_carry(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
+        except gp.GraspPlanningError as error:
+            raise ManipulationFailure(str(error)) from None
+        yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "tucking the object in", 0.05)
+        if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
+            raise ManipulationFailure(f"the {held['object']} was dropped on the way")
 
 
 @register

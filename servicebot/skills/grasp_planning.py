@@ -356,6 +356,18 @@ def plan_hand_over(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], hei
     raise GraspPlanningError(f"no hand-over pose for the {arm} arm at height {height:.2f} m")
 
 
+def plan_carry(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], height: float = 0.95) -> np.ndarray:
+    """Joint vector holding the object upright close in front of the body, for driving."""
+    sign = 1.0 if arm == "left" else -1.0
+    for reach in (0.30, 0.33, 0.36, 0.40):
+        for flip in (False, True):
+            target = pose(frontal_rotation(0.0, flip), [reach, sign * 0.2, height])
+            result = solver.solve(target, seed=np.asarray(seed, dtype=float), rng=0)
+            if result.success:
+                return result.q
+    raise GraspPlanningError(f"no carry pose for the {arm} arm at height {height:.2f} m")
+
+
 # ------------------------------------------------------------------------------------------ sweeps
 def grip_heights(solver: NewtonRaphsonIK, path: Sequence[Sequence[float]]) -> np.ndarray:
     """(k, 3) grip-centre positions along a joint path (for clearance checks)."""

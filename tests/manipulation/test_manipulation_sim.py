@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from py_trees.common import Status
 
-from servicebot.behaviors.manipulation import Grasp, HandOver, PlaceOn, PrepareArms, arm_driver
+from servicebot.behaviors.manipulation import Carry, Grasp, HandOver, PlaceOn, PrepareArms, arm_driver
 from servicebot.robot_spec import PREPARE_POSE
 from tests.manipulation.harness import inject_detection, run, start_at
 
@@ -35,7 +35,7 @@ def test_grasp_lifts_the_drink_with_both_fingers_then_places_it_elsewhere_on_the
         mission.close()
 
 
-def test_grasp_lifts_the_pringles_with_the_right_arm_and_holds_them_out(house):
+def test_grasp_lifts_the_pringles_with_the_right_arm_carries_and_holds_them_out(house):
     mission = start_at(house, "desk", seed=1)
     try:
         inject_detection(mission, "pringles")
@@ -43,6 +43,13 @@ def test_grasp_lifts_the_pringles_with_the_right_arm_and_holds_them_out(house):
         assert run(mission, grasp, 40) == Status.SUCCESS, grasp.feedback_message
         assert mission.scorer.check({"object_lifted": {"object": "pringles"}})[0]
         assert mission.scorer.held_by("pringles") == "right"
+        carry = Carry(mission.context)
+        assert run(mission, carry, 20) == Status.SUCCESS, carry.feedback_message
+        pos, _ = mission.truth.object_pose("pringles")
+        robot = mission.truth.robot_pose()
+        ahead = (pos[0] - robot[0]) * np.cos(robot[2]) + (pos[1] - robot[1]) * np.sin(robot[2])
+        assert ahead < 0.37 and mission.scorer.held_by("pringles") == "right"   # tucked in for driving
+        assert mission.truth.object_upright("pringles")
         hand = HandOver(mission.context)
         assert run(mission, hand, 30) == Status.SUCCESS, hand.feedback_message
         ok, detail = mission.scorer.check({"object_held_out": {"object": "pringles"}})
