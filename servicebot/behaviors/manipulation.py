@@ -1,5 +1,9 @@
 """Manipulation behaviours: grasp an object, put it on a surface, hold it out to a person.
 
+Registered: ``grasp {object, arm: auto|left|right}``, ``place_on {place | location}``, ``hand_over {}``,
+``carry {}`` (tuck the held object in for driving), ``prepare_arms {arm: left|right|both}`` and
+``known_object_pose {object}`` (the stand-in for perception, below).
+
 All three drive the arms through one mission service, ``arms`` (:class:`ArmDriver`, made on first use):
 a 240 Hz computed-torque PID per arm (servicebot.skills.arm_control) run on every physics step through
 ``RobotInterface.on_physics_step``, fed with the measured joints and the arm's own model (gravity torques
