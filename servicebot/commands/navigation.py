@@ -119,11 +119,22 @@ def run_goto(location: str, scenario, gui: bool = False, time_limit: float = 240
             "collided_with": sorted({c.other for c in probe.world.collision_log})}
 
 
+def scenario_start_location(path: Path) -> str:
+    """The location name a scenario's ``robot.start`` gives (what the robot is told), or ''."""
+    from servicebot.datafile import load_yaml
+
+    robot = (load_yaml(path) or {}).get("robot") or {}
+    start = robot.get("start") if isinstance(robot, dict) else None
+    return start if isinstance(start, str) else ""
+
+
 def handle_goto(args: argparse.Namespace) -> int:
     from servicebot.scenario import load_scenario
 
+    start = ""
     if args.scenario:
         scenario = load_scenario(args.scenario, seed=args.seed)
+        start = scenario_start_location(args.scenario)
     else:
         scenario = noisy_scenario(load_house(args.house), 0 if args.seed is None else args.seed)
     house = scenario.house
@@ -131,7 +142,7 @@ def handle_goto(args: argparse.Namespace) -> int:
         raise unknown_name("location", args.location, list(house.locations))
     run_dir = Path(tempfile.mkdtemp(prefix="servicebot-goto-")) if args.json else None
     result = run_goto(args.location, scenario, gui=args.gui, time_limit=args.time_limit, run_dir=run_dir,
-                      status_line=not args.json)
+                      status_line=not args.json, start=start)
     if args.json:
         print(json.dumps({k: result[k] for k in GOTO_KEYS}))
     else:
