@@ -136,11 +136,12 @@ class _PersonClock:
 class _CameraGestures:
     """Head-camera frames every ``period`` s of sim time, classified one at a time in the watcher."""
 
-    def __init__(self, behaviour: HriBehaviour, period: float):
-        self.behaviour, self.period = behaviour, period
+    def __init__(self, behaviour: HriBehaviour, period: float, agree: int = 2):
+        self.behaviour, self.period, self.agree = behaviour, period, max(1, agree)
         self.pending = None  # the Future of the frame being classified
         self.next_capture = behaviour.context.now
         self.frames = 0
+        self.recent: list[str] = []
         self.error: str | None = None
 
     @property
@@ -169,12 +170,23 @@ class _CameraGestures:
                 self.behaviour.event("gesture_error", error=str(error))
                 return None
             self.frames += 1
+            self.recent = (self.recent + [result.gesture])[-self.agree:]
             return result.gesture
         if context.now >= self.next_capture:
             self.next_capture = context.now + self.period
             image = context.robot.capture()
             self.pending = self.behaviour.gestures().submit(image.rgb)
         return None
+
+    def poll_steady(self) -> str | None:
+        """Like :meth:`poll`, but a gesture only once ``agree`` consecutive frames show it.
+
+        Measured in the simulator: a photo whose thumb is cut by the image border reads as thumbs down,
+        and a small hand (2 m away) flickers between fist, open palm and thumbs up from frame to frame;
+        one frame is not enough to act on, least of all to reject a command."""
+        if self.poll() is None or len(self.recent) < self.agree or len(set(self.recent)) != 1:
+            return None
+        return self.recent[-1]
 
     def cancel(self) -> None:
         if self.pending is not None:
@@ -253,6 +265,7 @@ class ConfirmCommand(HriBehaviour):
         "timeout": Param(float, default=20.0, help="sim seconds to wait for an answer"),
         "gesture": Param(bool, default=True, help="also accept thumbs up / down from the head camera"),
         "period": Param(float, default=0.5, help="sim seconds between camera frames"),
+        "frames": Param(int, default=2, help="consecutive frames that must show the same gesture"),
         "acknowledge": Param(str, default="Okay.", help="said when confirmed"),
     }
     READS = ("intent",)
@@ -268,7 +281,8 @@ class ConfirmCommand(HriBehaviour):
         self._listening = None
         self._voice_done = False
         self._clock = None
-        self._camera = _CameraGestures(self, self.params["period"]) if self.params["gesture"] else None
+        self._camera = (_CameraGestures(self, self.params["period"], self.params["frames"])
+                        if self.params["gesture"] else None)
 
     def step(self) -> Status:
         if self._intent is None:
@@ -287,7 +301,7 @@ class ConfirmCommand(HriBehaviour):
             self._ask(self.context.services.get("voice_input"))
         answer = self._voice_answer()
         if answer is None and self._camera is not None:
-            gesture = self._camera.poll()
+            gesture = self._camera.poll_steady()
             verdict = confirmation_from_gesture(gesture) if gesture else None
             if verdict is not None:
                 self.event("gesture", gesture=gesture)
@@ -369,6 +383,7 @@ class WaitForGesture(HriBehaviour):
         "kinds": Param((list, str), default="any", help="gestures to wait for, or 'any'"),
         "timeout": Param(float, default=15.0, help="sim seconds"),
         "period": Param(float, default=0.5, help="sim seconds between camera frames"),
+        "frames": Param(int, default=2, help="consecutive frames that must show the same gesture"),
         "give_up": Param(str, default="I did not see a gesture, so I will stop here.", help="said on timeout"),
     }
     WRITES = ("gesture",)
@@ -383,7 +398,7 @@ class WaitForGesture(HriBehaviour):
     def initialise(self) -> None:
         super().initialise()
         self.blackboard.unset("gesture")
-        self._camera = _CameraGestures(self, self.params["period"])
+        self._camera = _CameraGestures(self, self.params["period"], self.params["frames"])
         self._clock = _PersonClock(self.context.now, live=False)
         self._seen: list[str] = []
 
@@ -391,9 +406,11 @@ class WaitForGesture(HriBehaviour):
         if not self._camera.available:
             return self.fail_saying("I cannot see you.", self._camera.error or "no camera to watch for gestures")
         self._clock.advance(self.context.now, waiting=not self._camera.lagging)  # judged before the poll
-        gesture = self._camera.poll()
+        frames = self._camera.frames
+        gesture = self._camera.poll_steady()
+        if self._camera.frames > frames:
+            self._seen.append(self._camera.recent[-1])
         if gesture is not None:
-            self._seen.append(gesture)
             if gesture in self.kinds:
                 self.blackboard.set("gesture", gesture)
                 self.event("gesture", gesture=gesture, frames=self._camera.frames)

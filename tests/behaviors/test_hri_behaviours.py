@@ -277,6 +277,31 @@ def test_confirm_without_an_answer_times_out_with_a_spoken_reason(house, languag
     assert "no confirmation within 3 s" in context.last_failure
 
 
+class ScriptedGestures:
+    """A gesture watcher that 'sees' the labels it is given, one per frame (then the last one again)."""
+
+    def __init__(self, labels):
+        self.labels = list(labels)
+
+    def submit(self, rgb):
+        from concurrent.futures import Future
+
+        future = Future()
+        label = self.labels.pop(0) if len(self.labels) > 1 else self.labels[0]
+        future.set_result(type("Result", (), {"gesture": label})())
+        return future
+
+
+def test_one_stray_frame_neither_rejects_nor_confirms(house, language):
+    # A thumbs down read from one frame (e.g. a thumb cut by the image border) must not reject the command.
+    gestures = ScriptedGestures(["thumbs_down", "thumbs_up", "none", "thumbs_up", "thumbs_up"])
+    context, clock = make_context(house, ScriptedVoiceInput([], language), robot=FakeRobot(), gestures=gestures)
+    py_trees.blackboard.Blackboard.set("/intent", Intent("go", None, "kitchen"))
+    assert run_tree(ConfirmCommand(context, period=0.5), clock) == Status.SUCCESS, context.last_failure
+    assert blackboard("confirmed_by") == "gesture:thumbs_up"
+    assert context.robot.captures == 5  # confirmed on the 2nd of two agreeing frames, not before
+
+
 def living_room_scenario(house, image: Path | None = None) -> Scenario:
     """The robot starts at the living-room location, which faces the person holding up their photo."""
     person = house.person if image is None else dataclasses.replace(house.person, image=image)
