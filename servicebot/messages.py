@@ -57,7 +57,11 @@ class RGBDImage:
 
 @dataclass
 class Odometry:
-    """The base pose integrated from the wheel encoders, in the odometry frame (starts at the start pose)."""
+    """The base pose integrated from the wheel encoders, in the odometry frame.
+
+    The odometry frame is laid on the map at the start pose the robot is told (the house file's start),
+    so it equals the map frame until wheel errors and any start-pose error accumulate.
+    """
 
     stamp: float
     pose: np.ndarray  # (3,) x, y, yaw

@@ -28,6 +28,9 @@ class Scenario:
     seed: int = 0
     noise: SensorNoise = field(default_factory=SensorNoise)
     file: Path | None = None
+    #: Where the robot really starts (the house's ``start`` plus the scenario's start noise). The robot
+    #: is only told ``house.start``; this one is for the simulator.
+    true_start: tuple[float, float, float] | None = None
     #: Keys a mission runner reads (task, command, expect, time_limit...), kept as raw data here.
     mission: dict = field(default_factory=dict)
 
@@ -50,7 +53,7 @@ def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
     top.raw("seed", None)
     rng = np.random.default_rng(seed)
 
-    start = house.start
+    start = true_start = house.start
     robot = top.section("robot", None)
     if robot is not None:
         value = robot.raw("start", None)
@@ -60,8 +63,8 @@ def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
             xyyaw = robot.vector("start", 3, hint="[x, y, yaw_deg] or a location name")
             start = (xyyaw[0], xyyaw[1], math.radians(xyyaw[2]))
         spread = robot.vector("noise", 3, (0.0, 0.0, 0.0), hint="[dx, dy, dyaw_deg] uniform +- spread")
-        start = (start[0] + rng.uniform(-spread[0], spread[0]), start[1] + rng.uniform(-spread[1], spread[1]),
-                 start[2] + math.radians(rng.uniform(-spread[2], spread[2])))
+        true_start = (start[0] + rng.uniform(-spread[0], spread[0]), start[1] + rng.uniform(-spread[1], spread[1]),
+                      start[2] + math.radians(rng.uniform(-spread[2], spread[2])))
         robot.done()
 
     objects = {o.name: o for o in house.objects}
@@ -100,7 +103,7 @@ def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
                   math.radians(entry.number("yaw", 0.0)))
         if min(box.size) <= 0:
             raise entry.error("expected positive sizes", "size")
-        if box.contains(np.array(start[:2]), ROBOT_HALF_WIDTH):
+        if box.contains(np.array(true_start[:2]), ROBOT_HALF_WIDTH):
             raise entry.error("this obstacle covers the robot's start pose (robot.start); move one of them",
                               "center")
         for obj in objects.values():
@@ -140,16 +143,16 @@ def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
                       start=start)
     _check_geometry(changed, {n: where.get(n, str(path)) for n in objects},
                     {n: f"{house.file}: locations.{n}" for n in changed.locations})
-    _check_start(changed, path)
-    return Scenario(changed, seed, noise, path, mission)
+    _check_start(changed, true_start, path)
+    return Scenario(changed, seed, noise, path, true_start, mission)
 
 
 def _bad_location(section: Section, value: str, house: House):
     raise section.error(f"no location named '{value}'; known: {', '.join(house.locations)}", "start")
 
 
-def _check_start(house: House, path: Path) -> None:
-    xy = np.array(house.start[:2])
+def _check_start(house: House, start: tuple[float, float, float], path: Path) -> None:
+    xy = np.array(start[:2])
     inside = 0 < xy[0] < house.size[0] and 0 < xy[1] < house.size[1]
     if not inside or any(box.contains(xy, ROBOT_HALF_WIDTH) for box in house.all_obstacles()):
         raise UserError(f"{path}: robot.start {_xy(xy)} is outside the house or against a wall or furniture; "

@@ -88,7 +88,8 @@ class MissionRunner:
         run_dir.mkdir(parents=True, exist_ok=True)
         recording = opts.record or run_dir / "mission.rrd"
         wall = time.perf_counter()
-        world = SimWorld(self.scenario.house, seed=self.scenario.seed, gui=opts.gui, noise=self.scenario.noise)
+        world = SimWorld(self.scenario.house, seed=self.scenario.seed, gui=opts.gui, noise=self.scenario.noise,
+                         start=self.scenario.true_start)
         services: dict[str, Any] = {}
         try:
             robot = RobotInterface(world)

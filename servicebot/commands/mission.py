@@ -6,34 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from servicebot.commands.sim import add_world_arguments, load_world_input, print_summary, run_demo
-from servicebot.errors import UserError
-
-#: Behaviours that task files name and that are still being built; until they exist a task using them
-#: runs the simulator demo instead (with a note), so that `run tasks/fetch_drink.yaml` keeps working.
-PLANNED_BEHAVIOURS = {"navigate_to", "find_object", "grasp", "place_on", "hand_over", "listen", "localize",
-                      "confirm_command", "wait_for_gesture", "go_home", "look_at"}
-
-
-def missing_planned_behaviours(path: Path) -> set[str]:
-    """Planned behaviours a task file names (a quick scan; full validation happens in load_task)."""
-    from servicebot.behaviors.registry import behaviours
-    from servicebot.datafile import load_yaml
-
-    names: set[str] = set()
-
-    def walk(node):
-        if isinstance(node, dict):
-            for key, value in node.items():
-                names.add(key)
-                walk(value)
-        elif isinstance(node, list):
-            for item in node:
-                walk(item)
-
-    walk(load_yaml(path))
-    return (names & PLANNED_BEHAVIOURS) - set(behaviours())
-
+from servicebot.commands.sim import add_world_arguments, load_world_input
 
 def handle_run(args: argparse.Namespace) -> int:
     from servicebot.behaviors.runner import MissionRunner, RunOptions
@@ -41,15 +14,6 @@ def handle_run(args: argparse.Namespace) -> int:
 
     scenario = load_world_input(args)
     overrides = parse_param_overrides(args.param or [])
-    missing = missing_planned_behaviours(args.task)
-    if missing:
-        if not args.json:
-            print(f"{args.task}: behaviours {', '.join(sorted(missing))} are not built yet; running the simulator "
-                  "demo instead", file=sys.stderr)
-        summary = run_demo(args, 4.0, f"servicebot run {args.task}")
-        summary["task"] = args.task.stem
-        print_summary(summary, args.json)
-        return 0
     task = load_task(args.task, scenario.house, overrides)
     options = RunOptions(gui=args.gui, record=args.record, time_limit=args.time_limit,
                          status_line=not args.json)

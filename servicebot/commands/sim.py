@@ -92,7 +92,8 @@ def run_demo(args: argparse.Namespace, seconds: float, title: str) -> dict:
 
     scenario = load_world_input(args)
     wall = time.perf_counter()
-    world = SimWorld(scenario.house, seed=scenario.seed, gui=args.gui, noise=scenario.noise)
+    world = SimWorld(scenario.house, seed=scenario.seed, gui=args.gui, noise=scenario.noise,
+                     start=scenario.true_start)
     try:
         truth = GroundTruth(world)
         pattern = [  # (seconds, v, w, head pan, head tilt, left arm pose)

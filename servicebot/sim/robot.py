@@ -56,6 +56,9 @@ class Robot:
         for side in ("left", "right"):
             for name, value in zip(ARM_JOINTS[side], REST_POSE[side]):
                 p.resetJointState(self.body, self.joint_index[name], value, physicsClientId=client)
+        # Hold the base still from the first step (the arms' reaction would otherwise turn it).
+        p.setJointMotorControlArray(self.body, [self.joint_index[n] for n in GROUPS["base"]], p.VELOCITY_CONTROL,
+                                    targetVelocities=[0.0] * 3, forces=[800.0, 800.0, 300.0], physicsClientId=client)
         self.set_arm_positions("left", REST_POSE["left"])
         self.set_arm_positions("right", REST_POSE["right"])
         self.set_head(0.0, 0.0)

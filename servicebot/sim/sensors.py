@@ -115,11 +115,13 @@ class WheelOdometry:
     travel with the differential-drive equations. The error therefore grows with distance driven.
     """
 
-    def __init__(self, robot, noise: SensorNoise, rng: np.random.Generator, spec: OdometrySpec = ODOMETRY):
+    def __init__(self, robot, noise: SensorNoise, rng: np.random.Generator, spec: OdometrySpec = ODOMETRY,
+                 origin: tuple[float, float, float] | None = None):
         self.robot, self.noise, self.rng = robot, noise, rng
         self.separation, self.rate_hz = robot.limits.wheel_separation, spec.rate_hz
         self._last_true = robot.base_pose()
-        self.pose = self._last_true.copy()
+        # The integration starts from the pose the robot is told it starts at, not from where it truly is.
+        self.pose = np.array(origin, dtype=float) if origin is not None else self._last_true.copy()
         self.velocity = np.zeros(2)
         self.distance = 0.0
 

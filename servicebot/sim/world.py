@@ -92,13 +92,15 @@ class SimWorld:
         self.body_names: dict[int, str] = {}
         self.object_ids: dict[str, int] = {}
         self._build_house()
+        # The robot really stands at ``start``; its odometry frame is laid on the map at the start pose it is
+        # told (house.start), so a scenario's start noise is an error the robot has to localize away.
         start = start if start is not None else house.start
         self.robot = Robot(self.client, start)
         self._set_robot_collision_group()
         self.lidar = Lidar(self.client, self.robot, self.noise, np.random.default_rng([seed, 1]))
         self.camera = RGBDCamera(self.client, self.robot, self.noise, np.random.default_rng([seed, 2]),
                                  renderer=self.renderer)
-        self.odometry = WheelOdometry(self.robot, self.noise, np.random.default_rng([seed, 3]))
+        self.odometry = WheelOdometry(self.robot, self.noise, np.random.default_rng([seed, 3]), origin=house.start)
         self.sensors = Readings()
         self._lidar_every = max(1, round(1.0 / (self.lidar.rate_hz * self.TIMESTEP)))
         self._odom_every = max(1, round(1.0 / (self.odometry.rate_hz * self.TIMESTEP)))

@@ -29,9 +29,11 @@ def test_scenario_applies_changes_reproducibly(tmp_path, house):
     path = write(tmp_path, SCENARIO)
     a, b, c = load_scenario(path), load_scenario(path), load_scenario(path, seed=5)
     assert a.seed == 4 and a.noise.lidar_sigma == 0.02
-    assert a.house.start == b.house.start and a.house.start != c.house.start
     home = np.array(house.locations["home"].pose)
-    assert np.all(np.abs(np.array(a.house.start[:2]) - home[:2]) <= 0.1)
+    # The robot is told it starts at home; where it really stands is home plus the seeded noise.
+    assert a.house.start == c.house.start == tuple(home)
+    assert a.true_start == b.true_start and a.true_start != c.true_start
+    assert 0 < np.max(np.abs(np.array(a.true_start[:2]) - home[:2])) <= 0.1
     drink = a.house.object("drink").position
     assert 0 < np.abs(np.array(drink[:2]) - house.object("drink").position[:2]).max() <= 0.03
     assert a.house.object("apple").place == "desk"
@@ -60,3 +62,14 @@ def test_bad_scenarios_fail_with_file_and_key(tmp_path):
         with pytest.raises(UserError) as info:
             load_scenario(path)
         assert fragment in str(info.value) and str(path) in str(info.value), str(info.value)
+
+
+@pytest.mark.sim
+def test_odometry_starts_at_the_told_pose_not_the_true_one(tmp_path):
+    from servicebot.sim.ground_truth import GroundTruth
+    from servicebot.sim.world import SimWorld
+
+    scenario = load_scenario(write(tmp_path, SCENARIO))
+    with SimWorld(scenario.house, seed=scenario.seed, start=scenario.true_start) as world:
+        assert np.allclose(world.sensors.odometry.pose, scenario.house.start, atol=1e-3)
+        assert np.allclose(GroundTruth(world).robot_pose(), scenario.true_start, atol=1e-3)
