@@ -8,6 +8,7 @@ from pathlib import Path
 
 from servicebot.commands.sim import add_world_arguments, load_world_input
 
+
 def handle_run(args: argparse.Namespace) -> int:
     from servicebot.behaviors.runner import MissionRunner, RunOptions
     from servicebot.behaviors.task_file import load_task, parse_param_overrides

@@ -71,9 +71,12 @@ def test_sim_prints_a_sensor_summary_as_clean_json():
 
 @pytest.mark.sim
 def test_run_fetch_drink_works(tmp_path):
-    result = servicebot("run", "tasks/fetch_drink.yaml", "--json")
-    assert result.returncode == 0, result.stderr
-    assert json.loads(result.stdout)["task"] == "fetch_drink"
+    """The README's main command: a whole mission, judged by ground truth."""
+    result = servicebot("run", "tasks/fetch_drink.yaml", "--json", timeout=900)
+    report = json.loads(result.stdout)
+    assert report["task"] == "fetch_drink"
+    assert report["success"] and result.returncode == 0, (report["failure"], result.stderr[-2000:])
+    assert Path(report["recording"]).is_file()
 
 
 @pytest.mark.sim
