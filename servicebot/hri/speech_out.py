@@ -28,6 +28,7 @@ from servicebot.errors import UserError
 from servicebot.hri.audio import read_wav
 
 log = logging.getLogger("servicebot.hri")
+SYNTHESIS_ATTEMPTS = 3
 
 
 @dataclass
@@ -131,6 +132,12 @@ class EspeakSpeaker:
             engine = pyttsx3.init("espeak")
             engine.setProperty("voice", self.voice)
             engine.setProperty("rate", self.rate)
+            # espeak-ng synthesizes on its own thread (AUDIO_OUTPUT_RETRIEVAL) and pyttsx3's runAndWait
+            # can return before the WAV is written (measured: 2 of 10 long sentences missing or empty);
+            # the driver reports "finished-utterance" after writing it, so wait for that; and now and
+            # then it ends an utterance early ("completed" False, an empty file): _speak then retries.
+            self._finished = threading.Event()
+            engine.connect("finished-utterance", lambda name=None, completed=True: self._finished.set())
         except Exception as error:  # noqa: BLE001 - missing libespeak-ng raises OSError/RuntimeError
             self._startup_error = (f"text-to-speech could not start ({error}); install espeak-ng and "
                                    "libespeak-ng1 (bin/servicebot does: apt-get install espeak-ng libespeak-ng1)")
@@ -152,9 +159,20 @@ class EspeakSpeaker:
 
     def _speak(self, engine, utterance: Utterance, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        engine.save_to_file(utterance.text, str(path))
-        engine.runAndWait()
-        samples, rate = read_wav(path)
+        for attempt in range(SYNTHESIS_ATTEMPTS):
+            self._finished.clear()
+            path.unlink(missing_ok=True)
+            engine.save_to_file(utterance.text, str(path))
+            engine.runAndWait()
+            finished = self._finished.wait(10.0 + 0.2 * len(utterance.text))
+            try:
+                samples, rate = read_wav(path)
+                break
+            except UserError:
+                # Missing or empty: the driver's synthesis was cut short (see _run); say it again.
+                if attempt == SYNTHESIS_ATTEMPTS - 1:
+                    raise
+                log.debug("espeak-ng gave no audio for %r (finished=%s); retrying", utterance.text, finished)
         utterance.wav, utterance.seconds = path, samples.shape[0] / rate
         log.info("say: %s (%s, %.2f s)", utterance.text, path, utterance.seconds)
         with open(self.log_file, "a", encoding="utf-8") as f:
