@@ -21,12 +21,29 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from servicebot.skills.costmap import free_mask
 from servicebot.skills.gridmap import GridMap
 from servicebot.skills.pose import PoseEstimate, wrap_angle
 from servicebot.skills.raycast import RayCaster
+
+
+@numba.njit(cache=True)
+def mean_capped_error(simulated: np.ndarray, measured: np.ndarray, cap: float) -> np.ndarray:
+    """delta per particle: mean over beams of min(|simulated - measured|, cap); simulated is (P, B).
+
+    One compiled pass instead of four numpy passes over the (P, B) array (it runs every update).
+    """
+    particles, beams = simulated.shape
+    delta = np.empty(particles)
+    for p in range(particles):
+        total = 0.0
+        for b in range(beams):
+            total += min(abs(simulated[p, b] - measured[b]), cap)
+        delta[p] = total / beams
+    return delta
 
 
 @dataclass
@@ -64,6 +81,7 @@ class ParticleFilter:
         self.best_delta = math.inf
         self.kidnapped = False  # set on the update that detected a kidnapping
         self._lost_count = 0
+        mean_capped_error(np.zeros((1, 1)), np.zeros(1), 1.0)  # compile or load now, not in the first update
 
     # --- initialisation ---------------------------------------------------------------------------
     def init_uniform(self, count: int | None = None) -> None:
@@ -104,7 +122,7 @@ class ParticleFilter:
         measured = ranges[self.beam_index] if len(ranges) == self.n_scan else ranges
         measured = np.minimum(measured, self.config.max_range)
         simulated = self.caster.cast(self.particles, self.beam_angles, self.config.sensor_offset)
-        return np.minimum(np.abs(simulated - measured), self.config.max_beam_error).mean(axis=1)
+        return mean_capped_error(simulated, measured, float(self.config.max_beam_error))
 
     def update(self, ranges: np.ndarray) -> PoseEstimate:
         """Weigh by the scan, detect kidnapping, resample; returns the new estimate."""

@@ -1,21 +1,24 @@
-"""Vectorized laser ray casting on an occupancy grid, for many poses x beams at once.
+"""Laser ray casting on an occupancy grid, for many poses x beams at once.
 
 Used by the particle filter (a simulated scan per particle) and by tests that need a synthetic laser.
 A beam from ``origin`` along unit direction ``u`` returns the distance to the first occupied cell.
 
 Method: distance-transform ray marching (sphere tracing). A precomputed Euclidean distance transform
-gives, for every cell, a *safe* distance: no occupied cell is closer than ``EDT - sqrt(2) * resolution``
-to any point of the cell. A ray may therefore jump that far without passing through an obstacle. Near
+gives, for every cell, a *safe* distance: how far the nearest occupied cell is from any point of this
+cell (the gap between the two squares). A ray may therefore jump that far without passing through an
+obstacle. Near
 obstacles, where that jump gets shorter than the way out of the current cell, the ray steps exactly to
 the next cell border instead (a grid traversal, as in Amanatides & Woo), so it visits every cell it
 crosses and stops at the border of the first occupied one: the exact range on the grid, with 10-50x
-fewer steps than a cell-by-cell traversal in open space. All rays advance together as numpy arrays;
-finished rays are dropped every few steps.
+fewer steps than a cell-by-cell traversal in open space. Each ray is a short loop, compiled with numba
+(``@njit(cache=True)``, loaded from ``__pycache__`` after the first run); rays are independent, so
+the loop over poses can run in parallel threads when the machine has cores to spare.
 """
 from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -24,7 +27,84 @@ from servicebot.skills.gridmap import GridMap
 
 
 EXIT_EPS = 1e-6  # cells past a border, so rounding cannot leave a ray on it
-PAD = 16  # cells of "outside" ring around the map; a step never exceeds it, so no bounds checks
+PAD = 16  # cells of "outside" ring around the map (at least); a step never crosses it, so no bounds checks
+# Columns of the kernel's per-ray state (one row of 8 floats = one cache line per ray).
+ALONG, DIR_X, DIR_Y, BASE_X, BASE_Y, INV_X, INV_Y = range(7)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def cast_all(step_cells: np.ndarray, outside: np.ndarray, width: int, origin_x: np.ndarray,
+             origin_y: np.ndarray, cos_pose: np.ndarray, sin_pose: np.ndarray, cos_beam: np.ndarray,
+             sin_beam: np.ndarray, first_jump: np.ndarray, limit: float, max_steps: int, resolution: float,
+             max_range: float, ranges: np.ndarray) -> None:
+    """Fill ranges (P, B) in metres: the distance to the first occupied cell, or max_range for none.
+
+    ``step_cells`` is the flat safe-step field (0 on obstacles and on the outside ring, which
+    ``outside`` marks) of a padded grid ``width`` cells wide, in cell units. Ray (p, b) starts at
+    (origin_x[p], origin_y[p]) in padded-cell units, ``first_jump[p]`` cells along the heading of pose
+    p + beam b (given by its cosines and sines). A ray past ``limit`` cells or off the map gives
+    max_range; a pose whose laser is off the map sees nothing.
+
+    The beams of one pose advance together, one step each per pass over the rays still flying: one
+    ray's steps depend on each other (position -> cell -> safe step -> position), so marching several
+    side by side lets the processor overlap them. Indices are unsigned because they cannot be
+    negative here, which spares numba's negative-index wraparound on every lookup.
+    """
+    beams = cos_beam.size
+    ray = np.empty((beams, 8))
+    flying = np.empty(beams, dtype=np.uint64)
+    row_length = np.uint64(width)
+    for p in range(origin_x.size):
+        x, y = origin_x[p], origin_y[p]
+        if outside[np.uint64(math.floor(y)) * row_length + np.uint64(math.floor(x))]:
+            ranges[p, :] = max_range
+            continue
+        for b in range(beams):
+            # cos/sin of (pose heading + beam angle) by the angle-sum identities.
+            dx = cos_pose[p] * cos_beam[b] - sin_pose[p] * sin_beam[b]
+            dy = sin_pose[p] * cos_beam[b] + cos_pose[p] * sin_beam[b]
+            dx = 0.0 if abs(dx) < 1e-6 else dx
+            dy = 0.0 if abs(dy) < 1e-6 else dy
+            state = ray[b]
+            state[ALONG], state[DIR_X], state[DIR_Y] = first_jump[p], dx, dy
+            # Way out of the current cell along x: (1 - frac) / dx going up, frac / |dx| going down,
+            # i.e. (base - frac) * (1 / dx) with base = 1 for dx >= 0; an axis-parallel ray never
+            # exits in x (1e12 cells).
+            state[BASE_X], state[BASE_Y] = (1.0 if dx >= 0.0 else 0.0), (1.0 if dy >= 0.0 else 0.0)
+            state[INV_X] = 1.0 / dx if dx != 0.0 else 1e12
+            state[INV_Y] = 1.0 / dy if dy != 0.0 else 1e12
+            flying[b] = b
+        count = beams
+        for _ in range(max_steps):
+            if count == 0:
+                break
+            still = 0
+            for i in range(count):
+                b = flying[i]
+                state = ray[b]
+                t = state[ALONG]
+                if t > limit:
+                    ranges[p, b] = max_range
+                    continue
+                px, py = x + t * state[DIR_X], y + t * state[DIR_Y]
+                cell_x, cell_y = np.floor(px), np.floor(py)
+                cell = np.uint64(cell_y) * row_length + np.uint64(cell_x)
+                safe = step_cells[cell]
+                if safe == 0.0:  # an obstacle (hit, EXIT_EPS past its border) or the outside ring
+                    ranges[p, b] = max_range if outside[cell] else min(max(t - EXIT_EPS, 0.0) * resolution,
+                                                                       max_range)
+                    continue
+                # Near obstacles the safe step is tiny; there the ray moves exactly to the next cell
+                # border (plus EXIT_EPS), so it visits every cell it crosses.
+                to_border = min((cell_x - px + state[BASE_X]) * state[INV_X],
+                                (cell_y - py + state[BASE_Y]) * state[INV_Y])
+                state[ALONG] = t + max(to_border + EXIT_EPS, safe)
+                flying[still] = b
+                still += 1
+            count = still
+        for i in range(count):  # only a ray stuck on a border could get here; report where it is
+            b = flying[i]
+            ranges[p, b] = min(ray[b, ALONG] * resolution, max_range)
 
 
 class RayCaster:
@@ -36,15 +116,25 @@ class RayCaster:
         obstacle = grid.data > OCCUPIED_THRESHOLD
         if unknown_is_obstacle:
             obstacle = obstacle | (grid.data < 0)
-        clearance = ndimage.distance_transform_edt(~obstacle) if obstacle.any() else np.full(grid.shape, 1e3)
-        # Safe step in cells (> 0 on free cells, at most PAD - 1); 0 on obstacles (a hit) and on the
-        # outside ring, which ``outside`` tells apart (a ray that left the map returns max_range).
-        step = np.clip(clearance - math.sqrt(2), 1e-6, PAD - 1)
+        # The outside ring must also hold the min_range jump from the map's edge.
+        self.pad = max(PAD, int(math.ceil(self.min_range / grid.resolution)) + 2)
+        # Safe step: the distance between this cell's square and the nearest obstacle's square, which
+        # for cells (di, dj) apart is hypot(max(|di| - 1, 0), max(|dj| - 1, 0)) - the distance from
+        # the centre to the nearest centre of the obstacles grown by one cell (a 3 x 3 dilation).
+        # From any point of the cell a ray can move that far without entering an obstacle.
+        grown = ndimage.binary_dilation(obstacle, np.ones((3, 3), dtype=bool))
+        clearance = ndimage.distance_transform_edt(~grown) if grown.any() else np.full(grid.shape, 1e3)
+        # In cells (> 0 on free cells, at most pad - 1); 0 on obstacles (a hit) and on the outside
+        # ring, which ``outside`` tells apart (a ray that left the map returns max_range).
+        step = np.clip(clearance, 1e-6, self.pad - 1)
         step[obstacle] = 0.0
         self.rows, self.cols = grid.shape
-        self.width = self.cols + 2 * PAD
-        self.step_cells = np.pad(step, PAD, constant_values=0.0).astype(np.float64).ravel()
-        self.outside = np.pad(np.zeros(grid.shape, dtype=bool), PAD, constant_values=True).ravel()
+        self.width = self.cols + 2 * self.pad
+        self.step_cells = np.pad(step, self.pad, constant_values=0.0).astype(np.float64).ravel()
+        self.outside = np.pad(np.zeros(grid.shape, dtype=bool), self.pad, constant_values=True).ravel()
+        self.max_steps = 4 * (self.width + self.rows + 2 * self.pad)  # far more than any ray needs
+        # Compile (or load from the numba cache) now, so the first real cast is not the slow one.
+        self.cast(np.zeros((1, 3)), np.zeros(1))
 
     def cast(self, poses: np.ndarray, angles: np.ndarray, sensor_offset: float = 0.0) -> np.ndarray:
         """Ranges (P, B) for poses (P, 3) = (x, y, theta) of the base and beam angles (B,) in its frame.
@@ -54,84 +144,20 @@ class RayCaster:
         """
         poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
         angles = np.asarray(angles, dtype=np.float64)
-        heading = poses[:, 2][:, None] + angles[None, :]
-        shape = heading.shape
-        res, x0, y0 = self.grid.resolution, self.grid.origin[0], self.grid.origin[1]
-        # Positions in padded-cell units: position = origin + t * direction. float64 keeps the tiny
-        # border-crossing nudge (EXIT_EPS) larger than the rounding of positions.
-        ox = np.clip((poses[:, 0] + sensor_offset * np.cos(poses[:, 2]) - x0) / res + PAD, 0, self.width - 1)
-        oy = np.clip((poses[:, 1] + sensor_offset * np.sin(poses[:, 2]) - y0) / res + PAD, 0, self.rows + 2 * PAD - 1)
-        px = np.broadcast_to(ox[:, None], shape).ravel().copy()
-        py = np.broadcast_to(oy[:, None], shape).ravel().copy()
-        dx, dy = np.cos(heading).ravel(), np.sin(heading).ravel()
-        dx[np.abs(dx) < 1e-6] = 0.0
-        dy[np.abs(dy) < 1e-6] = 0.0
-        # Way out of the current cell along x: (1 - frac) / dx going up, frac / |dx| going down, i.e.
-        # (base - frac) * (1 / dx) with base = 1 for dx >= 0 (an axis-parallel ray never exits in x).
-        base_x, base_y = (dx >= 0).astype(float), (dy >= 0).astype(float)
-        inv_x = 1.0 / np.where(dx == 0, 1e-12, dx)
-        inv_y = 1.0 / np.where(dy == 0, 1e-12, dy)
-        n = px.size
-        # Every beam of a pose shares the first safe jump (from the laser's own cell): take it up front.
-        origin_cells = np.floor(oy).astype(np.int64) * self.width + np.floor(ox).astype(np.int64)
-        first_jump = np.maximum(self.step_cells[origin_cells], self.min_range / res)
-        first_jump[self.step_cells[origin_cells] == 0] = self.min_range / res  # starts inside an obstacle
-        t = np.repeat(first_jump, shape[1])
-        ranges = np.empty(n)
-        active = np.arange(n)
-        field, width = self.step_cells, self.width
-        limit = self.max_range / res
-        # Scratch arrays reused every iteration (fresh large temporaries cost page faults).
-        buf = {name: np.empty(n) for name in ("x", "y", "fx", "fy", "safe")}
-        cell_x, cell_y = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-        iteration, max_iterations = 0, 4 * (self.width + self.rows + 2 * PAD)
-        while active.size and iteration < max_iterations:
-            m = active.size
-            x, y, fx, fy, cx, cy = (buf["x"][:m], buf["y"][:m], buf["fx"][:m], buf["fy"][:m], cell_x[:m], cell_y[:m])
-            np.multiply(t, dx, out=x)
-            x += px
-            np.multiply(t, dy, out=y)
-            y += py
-            np.floor(x, out=fx)
-            np.floor(y, out=fy)
-            cx[...] = fx
-            cy[...] = fy
-            cy *= width
-            cy += cx  # flat cell index
-            safe = np.take(field, cy, out=buf["safe"][:m])
-            # Near obstacles the safe step is tiny; there the ray moves exactly to the next cell border
-            # (plus EXIT_EPS), so it visits every cell it crosses. A zero safe step (obstacle) stops it.
-            np.subtract(fx, x, out=fx)  # -frac
-            fx += base_x
-            fx *= inv_x
-            np.subtract(fy, y, out=fy)
-            fy += base_y
-            fy *= inv_y
-            np.minimum(fx, fy, out=fx)
-            fx += EXIT_EPS
-            np.maximum(fx, safe, out=fx)
-            safe *= 1e12
-            np.minimum(fx, safe, out=fx)  # 0 where the cell is an obstacle
-            t += fx
-            iteration += 1
-            if iteration % 3 == 0 or m < 64:
-                finished = (fx == 0) | (t > limit)
-                done = np.flatnonzero(finished)
-                if done.size:
-                    self._finish(ranges, active[done], t[done], cy[done], limit)
-                    # Integer take is several times faster than boolean-mask indexing here.
-                    keep = np.flatnonzero(~finished)
-                    active, px, py, dx, dy, t, base_x, base_y, inv_x, inv_y = (
-                        a[keep] for a in (active, px, py, dx, dy, t, base_x, base_y, inv_x, inv_y))
-        if active.size:  # only a ray stuck on a border could get here; report where it is
-            ranges[active] = np.minimum(t * res, self.max_range)
-        return ranges.reshape(shape)
-
-    def _finish(self, ranges, which, t, index, limit) -> None:
-        # A hit stopped EXIT_EPS past the border of the obstacle cell it entered.
-        metres = np.maximum(t - EXIT_EPS, 0.0) * self.grid.resolution
-        no_return = (t > limit) | self.outside[index]
-        ranges[which] = np.where(no_return, self.max_range, np.minimum(metres, self.max_range))
+        res, x0, y0, pad = self.grid.resolution, self.grid.origin[0], self.grid.origin[1], self.pad
+        # Laser positions in padded-cell units (float64 keeps the tiny border-crossing nudge EXIT_EPS
+        # larger than the rounding of positions), clipped onto the padded grid.
+        cos_pose, sin_pose = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        ox = np.clip((poses[:, 0] + sensor_offset * cos_pose - x0) / res + pad, 0, self.width - 1)
+        oy = np.clip((poses[:, 1] + sensor_offset * sin_pose - y0) / res + pad, 0, self.rows + 2 * pad - 1)
+        # Every beam of a pose shares the first safe jump (from the laser's own cell), at least min_range.
+        # (A laser inside an obstacle has step 0 there, so it starts at min_range.)
+        origin_step = self.step_cells[np.floor(oy).astype(np.int64) * self.width + np.floor(ox).astype(np.int64)]
+        first_jump = np.maximum(origin_step, self.min_range / res)
+        ranges = np.empty((len(poses), len(angles)))
+        cast_all(self.step_cells, self.outside, self.width, ox, oy, cos_pose, sin_pose, np.cos(angles),
+                 np.sin(angles), first_jump, self.max_range / res, self.max_steps, res, self.max_range, ranges)
+        return ranges
 
 
 def cast_rays(grid: GridMap, poses: np.ndarray, angles: np.ndarray, max_range: float = 10.0,
