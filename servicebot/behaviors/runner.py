@@ -145,9 +145,11 @@ class MissionRunner:
             return report
         finally:
             speaker = services.get("speaker")
-            if speaker is not None and hasattr(speaker, "close"):
-                speaker.wait(10)
-                speaker.close()
+            if speaker is not None and hasattr(speaker, "wait"):
+                speaker.wait(10)  # let the last sentence be written before the worker stops
+            for name, service in services.items():
+                if name != "recorder" and hasattr(service, "close"):
+                    service.close()
             world.close()
 
     def _default_services(self, context: MissionContext, run_dir: Path) -> dict[str, Any]:

@@ -5,6 +5,7 @@ run and what must come out::
 
     task: ../../tasks/take_object.yaml      # relative to the scenario file
     params: {object: drink, location: kitchen}
+    command: [robot take the drink to the kitchen, "yes"]   # what the person says (or wav: [files])
     seed: 3
     time_limit: 180                          # sim seconds
     expect: [{object_on: {object: drink, place: kitchen counter}}]   # overrides the task's expect
@@ -76,6 +77,15 @@ def run_one(path: str) -> ScenarioResult:
         task = load_task(file.parent / str(mission["task"]), scenario.house, dict(mission.get("params") or {}))
         options = RunOptions(time_limit=float(mission.get("time_limit", 300)), status_line=False,
                              run_dir=Path("runs") / "scenarios" / f"{file.stem}-{time.strftime('%H%M%S')}")
+        said, wavs = mission.get("command", []), mission.get("wav", [])
+        if said or wavs:  # what the person says, in order: typed lines first, then recordings
+            from servicebot.hri.commands import CommandLanguage
+            from servicebot.hri.voice_input import ScriptedVoiceInput
+
+            said = [said] if isinstance(said, str) else list(said)
+            wavs = [wavs] if isinstance(wavs, str) else list(wavs)
+            options.services["voice_input"] = ScriptedVoiceInput.from_lists(
+                said, [file.parent / w for w in wavs], language=CommandLanguage.from_house(scenario.house))
         report = MissionRunner(task, scenario, options, mission.get("expect", task.expect)).run()
         ok = report.success if expected == "success" else (not report.success and report.failure is not None)
         return ScenarioResult(file.name, task.name, scenario.seed, ok, report.success, expected, report.sim_time_s,

@@ -52,17 +52,6 @@ def voice_services_from_args(args: argparse.Namespace, house) -> dict:
     return {} if voice is None else {"voice_input": voice}
 
 
-def print_report(report, as_json: bool) -> None:
-    """The mission report as `servicebot run` prints it."""
-    if as_json:
-        print(json.dumps(report.as_dict()))
-        return
-    print(report.tree_status)
-    verdict = "succeeded" if report.success else f"failed: {report.failure}"
-    print(f"task '{report.task}' {verdict} after {report.sim_time_s:.1f} s sim time "
-          f"({report.wall_time_s:.1f} s wall); recording {report.recording}")
-
-
 def handle_command(args: argparse.Namespace) -> int:
     from servicebot.behaviors.runner import MissionRunner, RunOptions
     from servicebot.behaviors.task_file import load_task
@@ -87,6 +76,8 @@ def handle_command(args: argparse.Namespace) -> int:
         report = MissionRunner(task, scenario, options, scenario.mission.get("expect", task.expect)).run()
     finally:
         voice.close()
+    from servicebot.commands.mission import print_report
+
     print_report(report, args.json)
     return 0 if report.success else 1
 

@@ -6,6 +6,7 @@ import json
 import sys
 from pathlib import Path
 
+from servicebot.commands.command import add_voice_arguments, voice_services_from_args
 from servicebot.commands.sim import add_world_arguments, load_world_input
 
 
@@ -18,15 +19,21 @@ def handle_run(args: argparse.Namespace) -> int:
     task = load_task(args.task, scenario.house, overrides)
     options = RunOptions(gui=args.gui, record=args.record, time_limit=args.time_limit,
                          status_line=not args.json)
+    options.services.update(voice_services_from_args(args, scenario.house))
     report = MissionRunner(task, scenario, options, scenario.mission.get("expect", task.expect)).run()
-    if args.json:
-        print(json.dumps(report.as_dict()))
-    else:
-        print(report.tree_status)
-        verdict = "succeeded" if report.success else f"failed: {report.failure}"
-        print(f"task '{report.task}' {verdict} after {report.sim_time_s:.1f} s sim time "
-              f"({report.wall_time_s:.1f} s wall); recording {report.recording}")
+    print_report(report, args.json)
     return 0 if report.success else 1
+
+
+def print_report(report, as_json: bool) -> None:
+    """The mission report: JSON, or the final tree and one line of verdict."""
+    if as_json:
+        print(json.dumps(report.as_dict()))
+        return
+    print(report.tree_status)
+    verdict = "succeeded" if report.success else f"failed: {report.failure}"
+    print(f"task '{report.task}' {verdict} after {report.sim_time_s:.1f} s sim time "
+          f"({report.wall_time_s:.1f} s wall); recording {report.recording}")
 
 
 def handle_tree(args: argparse.Namespace) -> int:
@@ -62,6 +69,7 @@ def register(subparsers) -> None:
     run.add_argument("--time-limit", type=float, default=300.0, help="sim seconds before giving up (default 300)")
     run.add_argument("--json", action="store_true", help="print the report as JSON")
     add_world_arguments(run)
+    add_voice_arguments(run)
     run.set_defaults(handler=handle_run)
 
     tree = subparsers.add_parser("tree", help="print a task's behaviour tree and write it as dot/svg")
