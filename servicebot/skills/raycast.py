@@ -83,24 +83,23 @@ def cast_all(step_cells: np.ndarray, outside: np.ndarray, width: int, origin_x: 
                 b = flying[i]
                 state = ray[b]
                 t = state[ALONG]
-                if t > limit:
-                    ranges[p, b] = max_range
-                    continue
                 px, py = x + t * state[DIR_X], y + t * state[DIR_Y]
                 cell_x, cell_y = np.floor(px), np.floor(py)
                 cell = np.uint64(cell_y) * row_length + np.uint64(cell_x)
-                safe = step_cells[cell]
-                if safe == 0.0:  # an obstacle (hit, EXIT_EPS past its border) or the outside ring
-                    ranges[p, b] = max_range if outside[cell] else min(max(t - EXIT_EPS, 0.0) * resolution,
-                                                                       max_range)
-                    continue
+                safe = step_cells[cell]  # 0: an obstacle (a hit, EXIT_EPS past its border) or the outside ring
+                # Written on every step and kept from the step that stops the ray: a hit's range, or
+                # max_range for a ray past the limit or off the map.
+                no_return = (t > limit) | outside[cell]
+                ranges[p, b] = max_range if no_return else min(max(t - EXIT_EPS, 0.0) * resolution, max_range)
                 # Near obstacles the safe step is tiny; there the ray moves exactly to the next cell
                 # border (plus EXIT_EPS), so it visits every cell it crosses.
                 to_border = min((cell_x - px + state[BASE_X]) * state[INV_X],
                                 (cell_y - py + state[BASE_Y]) * state[INV_Y])
                 state[ALONG] = t + max(to_border + EXIT_EPS, safe)
+                # Keep the ray flying unless it stopped; counting without a branch (which ray stops
+                # when is unpredictable) makes the loop about a quarter faster.
                 flying[still] = b
-                still += 1
+                still += (safe != 0.0) & (t <= limit)
             count = still
         for i in range(count):  # only a ray stuck on a border could get here; report where it is
             b = flying[i]
