@@ -22,6 +22,6 @@ root:
     - navigate_to: {location: home}
 expect:
   - any_of:
-      - object_held_out: {object: "{object}"}
+      - object_held_out: {object: "{object}", location: "{to}"}
       - object_on: {object: "{object}", place: low table}
   - no_wall_collisions: {}

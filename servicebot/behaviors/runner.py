@@ -79,6 +79,7 @@ class MissionRunner:
 
     def run(self) -> MissionReport:
         from servicebot.recording import Recorder
+        from servicebot.sim.faults import FaultInjector
         from servicebot.sim.interface import RobotInterface
         from servicebot.sim.scoring import Scorer
         from servicebot.sim.world import SimWorld
@@ -103,6 +104,7 @@ class MissionRunner:
             tree = py_trees.trees.BehaviourTree(root)
             tree.setup(timeout=15)
             scorer = Scorer(world, self.scenario.house)
+            faults = FaultInjector(world, self.scenario.mission.get("events", []), str(self.scenario.file or "scenario"))
             context.event("start", task=self.task.name, seed=self.scenario.seed)
             status = Status.RUNNING
             last_line = 0.0
@@ -117,6 +119,8 @@ class MissionRunner:
                     last_particles = world.time
                     recorder.log_particles(np.asarray(particles))
                 scorer.observe(context)
+                for description in faults.update(context.events):
+                    context.event("fault", detail=description)
                 status = root.status
                 if status in (Status.SUCCESS, Status.FAILURE):
                     break

@@ -68,12 +68,15 @@ def run_one(path: str) -> ScenarioResult:
 
     start = time.perf_counter()
     file = Path(path)
+    expected = "success"
     try:
         scenario = load_scenario(file)
         mission = scenario.mission
         if "task" not in mission:
             raise UserError(f"{file}: a suite scenario needs 'task' (a task file, relative to the scenario)")
         expected = str(mission.get("outcome", "success"))
+        if expected not in ("success", "abort"):
+            raise UserError(f"{file}: outcome: expected 'success' or 'abort', got '{expected}'")
         task = load_task(file.parent / str(mission["task"]), scenario.house, dict(mission.get("params") or {}))
         options = RunOptions(time_limit=float(mission.get("time_limit", 300)), status_line=False,
                              run_dir=Path("runs") / "scenarios" / f"{file.stem}-{time.strftime('%H%M%S')}")
@@ -91,9 +94,9 @@ def run_one(path: str) -> ScenarioResult:
         return ScenarioResult(file.name, task.name, scenario.seed, ok, report.success, expected, report.sim_time_s,
                               time.perf_counter() - start, report.failure, failure_cause(report.failure))
     except UserError as error:
-        # A malformed scenario or task file is an expected, clearly reported abort.
-        return ScenarioResult(file.name, "", 0, False, False, "success", 0.0, time.perf_counter() - start,
-                              str(error), "bad input")
+        # Bad input is a clear, reported abort: right when the scenario expects one (a malformed task file).
+        return ScenarioResult(file.name, "", 0, expected == "abort", False, expected, 0.0,
+                              time.perf_counter() - start, str(error), "bad input")
 
 
 def summarize(results: list[ScenarioResult], wall_time: float, jobs: int) -> dict:

@@ -7,7 +7,9 @@ A task's ``expect`` list holds conditions, each a one-key mapping:
   surface it faces): at rest, upright, on that surface (within ``within_m`` of its usable area)
 - ``object_lifted: {object: drink, height_m: 0.05, held_s: 2}``: lifted that high off its surface and held
   that long while touching both fingers of one gripper
-- ``object_held_out: {object: drink}``: held in a gripper, in front of the robot at a person's hand height
+- ``object_held_out: {object: drink, location: living room}``: held in a gripper, in front of the robot at a
+  person's hand height; with ``location``, at some time while the robot stood there (a hand-over happens
+  then, whatever the robot does afterwards), else at the end
 - ``no_wall_collisions: {}``
 - ``any_of: [conditions]``: one of them holds
 
@@ -35,6 +37,7 @@ class Scorer:
         self._lift_since: dict[str, float | None] = {}
         self._lift_best: dict[str, float] = {}
         self._rest_z = {o.name: o.position[2] for o in house.objects}
+        self._held_out_at: dict[str, set[str]] = {}
 
     # --- during the run -----------------------------------------------------------------------------
     def held_by(self, name: str) -> str | None:
@@ -59,6 +62,11 @@ class Scorer:
                     self._lift_since[name] = self.world.time
             else:
                 self._lift_since[name] = None
+            if held and self._held_out(name)[0]:
+                robot = self.truth.robot_pose()
+                for loc in self.house.locations.values():
+                    if math.hypot(robot[0] - loc.pose[0], robot[1] - loc.pose[1]) <= 0.3:
+                        self._held_out_at.setdefault(name, set()).add(loc.name)
 
     def lift(self, name: str) -> tuple[float, float]:
         """(current lift above the rest height, seconds it has been held >= 5 cm up)."""
@@ -115,7 +123,17 @@ class Scorer:
         ok = lift >= height_m and held >= held_s - 1e-6 and self.held_by(object) is not None
         return ok, f"{object} lifted {lift:.3f} m, held {held:.1f} s by {self.held_by(object) or 'nothing'}"
 
-    def _check_object_held_out(self, object: str, min_z: float = 0.8, max_z: float = 1.4):  # noqa: A002
+    def _check_object_held_out(self, object: str, location: str | None = None, min_z: float = 0.8,  # noqa: A002
+                               max_z: float = 1.4):
+        if location is not None:
+            self.house.location(location)  # an unknown name is an error, not a silent False
+            places = self._held_out_at.get(object, set())
+            return location in places, (f"{object} held out at {location}" if location in places else
+                                        f"{object} never held out at {location} (held out at: "
+                                        f"{', '.join(sorted(places)) or 'nowhere'})")
+        return self._held_out(object, min_z, max_z)
+
+    def _held_out(self, object: str, min_z: float = 0.8, max_z: float = 1.4):  # noqa: A002
         pos, _ = self.truth.object_pose(object)
         robot = self.truth.robot_pose()
         rel = pos[:2] - robot[:2]

@@ -1,0 +1,4 @@
+task: typo
+root:
+  sequence:
+    - navigate_to: {locaton: kitchen}
