@@ -3,8 +3,8 @@
 Each run is `servicebot goto` (``localize`` then ``navigate_to`` through the mission runner): a start
 location and a goal location (all ordered pairs of the house's named locations, in a seeded order), the
 start pose perturbed by uniform +-0.1 m, +-5 deg, and in every third run a 0.4 x 0.4 x 0.5 m box the map
-does not know, standing on the route the planner would take on the static map (at 40-60 % of its
-length, where the way around it stays open). Success is the runner's ground-truth check: within 10 cm
+does not know, standing on the route the planner would take on the static map (nearest to the middle of its
+length, within 20-80 %, where the way around it stays open). Success is the runner's ground-truth check: within 10 cm
 and 5 deg of the goal, no wall collision. The issue's targets: >= 98 % success over 50 runs, zero wall
 collisions, final error <= 10 cm and <= 5 deg.
 
@@ -14,7 +14,6 @@ epsilon, "too coarse for grasping"); ``median_error_vs_course_stop`` is our medi
 from __future__ import annotations
 
 import itertools
-import math
 import sys
 import tempfile
 from pathlib import Path
@@ -43,7 +42,7 @@ def box_on_route(house, start: str, goal: str) -> Box | None:
         return None
     path = route.path
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-    for fraction in (0.5, 0.45, 0.55, 0.4, 0.6):
+    for fraction in sorted(np.linspace(0.2, 0.8, 25), key=lambda f: abs(f - 0.5)):
         s = fraction * arc[-1]
         centre = np.array([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])])
         if min(np.hypot(*(centre - a[:2])), np.hypot(*(centre - b[:2]))) < 1.0:

@@ -32,7 +32,6 @@ from servicebot.behaviors.registry import register
 from servicebot.skills.localizer import GLOBAL, IDLE, Localizer, LocalizerConfig
 from servicebot.skills.particle_filter import ParticleFilterConfig
 from servicebot.skills.navigator import ARRIVED, FAILED, Navigator, NavigatorConfig
-from servicebot.skills.pose import Pose2D, wrap_angle
 
 TICK_PERIOD = 0.05  # s: the localizer is fed at the mission's tick rate
 START_STD = (0.25, 0.25, 0.2)  # m, m, rad: spread of the tracking start around the nominal start pose
@@ -178,9 +177,14 @@ class Localize(MissionBehaviour):
     def initialise(self) -> None:
         self.service = localization_service(self.context)
         self._deadline = self.context.now + self.params["timeout"]
-        mode = self.params["mode"]
-        self._bad_mode = mode not in ("tracking", "global")
-        if self._bad_mode:
+        mode, near = self.params["mode"], self.params["near"]
+        self._problem = None
+        if mode not in ("tracking", "global"):
+            self._problem = f"unknown localize mode '{mode}'; use tracking or global"
+        elif near and near not in self.context.house.locations:
+            self._problem = (f"unknown location '{near}' for near; known locations: "
+                             f"{', '.join(sorted(self.context.house.locations))}")
+        if self._problem:
             return
         if mode == "global":
             self.service.localizer.start_global()
@@ -191,8 +195,8 @@ class Localize(MissionBehaviour):
         self.event("localize", mode=mode)
 
     def update(self) -> Status:
-        if self._bad_mode:
-            return self.fail(f"unknown localize mode '{self.params['mode']}'; use tracking or global")
+        if self._problem:
+            return self.fail(self._problem)
         self.service.tick()
         if self.service.converged:
             self.context.robot.stop()
@@ -235,8 +239,11 @@ class NavigateTo(MissionBehaviour):
     def initialise(self) -> None:
         ctx = self.context
         self.service = localization_service(ctx)
-        if self.service.state == IDLE:  # nobody localized: start tracking around the house's start pose
+        # Nobody localized: track around the house's start pose, and wait for the filter to settle first.
+        self._settle_until = ctx.now
+        if self.service.state == IDLE:
             self.service.localizer.start_tracking(nominal_start(ctx.house), START_STD)
+            self._settle_until = ctx.now + 10.0
         self.navigator = navigator_service(ctx)
         self.goal = self.goal_pose()
         self.navigator.set_goal(self.goal)
@@ -273,6 +280,9 @@ class NavigateTo(MissionBehaviour):
             self.event("recovery", action="relocalize", reason="the laser no longer matches the map where the "
                                                             "robot thought it was (kidnapped?)")
             self._phase, self._phase_deadline = RELOCALIZE, now + 60.0
+        if now < self._settle_until and not self.service.converged:
+            robot.stop()
+            return Status.RUNNING
         if self._phase == BACK_UP:
             return self._back_up_step(now)
         if self._phase == RELOCALIZE:
@@ -363,6 +373,3 @@ class GoHome(NavigateTo):
     def goal_label(self) -> str:
         return "home"
 
-
-def heading_error_deg(pose, goal) -> float:
-    return abs(math.degrees(wrap_angle(Pose2D.of(pose).theta - goal[2])))

@@ -203,9 +203,11 @@ def map_from_scans(house, out: Path, seed: int = 0, route=MAPPING_ROUTE, name: s
 
 
 def handle_map_from_scans(args: argparse.Namespace) -> int:
+    """Also the handler `servicebot map --from-scans` can delegate to (it reads out, house, seed, name)."""
     if args.out is None:
         raise UserError("map --from-scans needs --out DIR: the folder for map.pgm and map.yaml")
-    result = map_from_scans(load_house(args.house), Path(args.out), seed=args.seed, name=args.name)
+    result = map_from_scans(load_house(getattr(args, "house", DEFAULT_HOUSE)), Path(args.out),
+                            seed=getattr(args, "seed", 0) or 0, name=getattr(args, "name", "map"))
     if getattr(args, "json", False):
         print(json.dumps(result))
     else:
