@@ -9,8 +9,11 @@ the ground truth) and the laser scan. Each call of :meth:`Navigator.step` return
   estimate to the goal; the cell path is smoothed by gradient descent (checked against the inflated map),
   resampled into waypoints, and given to the course's position controller. If no path exists, the robot
   tries the potential field towards the goal instead (a few times, then it fails with the planner's reason).
-* **FOLLOW** - the position controller (control law + velocity profile) along the waypoints. Every new
-  scan updates the obstacle layer; if the remaining path now crosses an inflated obstacle, re-plan.
+* **FOLLOW** - the position controller (control law + velocity profile) along the waypoints; a path
+  that starts far off the robot's heading begins with a turn in place, and the last stretch runs straight
+  along the goal heading (the hanging arms reach 0.31 m sideways: turning in place next to furniture
+  would sweep them into it). Every new scan updates the obstacle layer; if the path ahead now passes
+  within ``blocked_inflation_m`` of a marked cell, re-plan (at most once per ``min_replan_period_s``).
 * **AVOID** - an obstacle the map does not know is right in front (closer than ``avoid_distance_m``):
   potential fields on the laser (goal attraction + mean beam repulsion) towards a point further down the
   path. When the way is clear again, re-plan from where the robot is; when the field is stuck in a local
@@ -134,9 +137,8 @@ class Navigator:
         self.plans = 0
         self.field_attempts = 0
         self.approaches = 0
-        self._blocked_inflated: np.ndarray | None = None  # free mask of the last planning map
+        self._blocked_inflated: np.ndarray | None = None  # blocked cells of the last planning map
         self._last_scan_stamp: float | None = None
-        self._close_since: float | None = None
         self._clear_since: float | None = None
         self._plan_map_dirty = True
         self._planner: AStarPlanner | None = None
