@@ -7,7 +7,8 @@ route between named locations; odometry is the true increment plus noise. The fi
 0.2 m or 0.2 rad of motion (the course's rule).
 
 * Tracking: 1000 particles x 60 beams from a Gaussian start near the truth; RMS position and heading
-  error over the drive, median time of one predict + update.
+  error over the drive, median time of one predict + update (wall clock, and this thread's CPU time
+  as ``update_cpu_ms``: on a shared machine the gap is time spent waiting for a processor).
 * Global: a uniform start (20,000 particles, back to 1,000 after the first resampling) over several
   seeds, each driving a different route; converged when the estimate is within 10 cm of the truth on the
   30th update (or on the last one, for a route shorter than 30 updates). The targets are the issue's:
@@ -59,7 +60,11 @@ def relative(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 def run_filter(pf: ParticleFilter, truth: np.ndarray, world: RayCaster, angles: np.ndarray,
                rng: np.random.Generator, max_updates: int | None = None):
-    """Drive along ``truth``; returns (errors (U, 2) position m / heading rad, update times ms)."""
+    """Drive along ``truth``; returns (errors (U, 2) position m / heading rad, update times ms).
+
+    The times are (wall, cpu) pairs: wall clock is what the issue's figure means, this thread's CPU
+    time shows how much of it was the filter rather than waiting for a shared processor.
+    """
     errors, times = [], []
     last = 0
     odom = np.zeros(3)
@@ -75,10 +80,10 @@ def run_filter(pf: ParticleFilter, truth: np.ndarray, world: RayCaster, angles: 
             continue
         scan = world.cast(truth[k], angles, SENSOR_OFFSET)[0]
         scan = np.where(scan < world.max_range, scan + rng.normal(0, LASER_SIGMA, scan.shape), scan)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         pf.predict(odom)
         estimate = pf.update(scan)
-        times.append((time.perf_counter() - t0) * 1e3)
+        times.append(((time.perf_counter() - t0) * 1e3, (time.thread_time() - c0) * 1e3))
         errors.append(estimate.error_to(truth[k]))
         odom = np.zeros(3)
         last += 1
@@ -116,9 +121,10 @@ def run(quick: bool = False) -> dict:
         converged += int(len(errors) > 0 and errors[-1, 0] < 0.10)
         below = np.flatnonzero(errors[:, 0] < 0.10)
         first_below.append(int(below[0]) + 1 if below.size else 31)
-    return {"particles": config.n_particles, "beams": len(pf.beam_angles), "update_ms": round(float(np.median(times)), 2),
+    wall_ms, cpu_ms = np.median(np.array(times), axis=0)
+    return {"particles": config.n_particles, "beams": len(pf.beam_angles), "update_ms": round(float(wall_ms), 2),
             "rms_m": round(rms_m, 4), "rms_deg": round(rms_deg, 3), "global_converged_fraction": converged / seeds,
-            "global_median_updates_to_10cm": float(np.median(first_below))}
+            "global_median_updates_to_10cm": float(np.median(first_below)), "update_cpu_ms": round(float(cpu_ms), 2)}
 
 
 if __name__ == "__main__":

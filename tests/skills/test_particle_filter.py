@@ -114,3 +114,11 @@ def test_same_seed_same_estimate():
         pf.predict((0.1, 0.0, 0.0))
         results.append(pf.update(scan(caster, (2.0, 1.5, 0.3), np.random.default_rng(9))).mean)
     assert np.array_equal(results[0], results[1])
+
+
+def test_beam_error_is_the_mean_capped_difference():
+    from servicebot.skills.particle_filter import mean_capped_error
+    simulated = np.array([[1.0, 2.0, 3.0, 9.0], [1.0, 1.0, 1.0, 1.0]])
+    measured = np.array([1.5, 2.0, 2.0, 1.0])
+    # |diffs| row 0: 0.5, 0, 1, 8 -> capped at 1: 0.5, 0, 1, 1; row 1: 0.5, 1, 1, 0.
+    assert np.allclose(mean_capped_error(simulated, measured, 1.0), [2.5 / 4, 2.5 / 4])

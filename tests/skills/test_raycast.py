@@ -42,3 +42,21 @@ def test_beams_leaving_the_map_return_max_range():
     room.data[:, -2:] = 0  # open the east wall
     ranges = RayCaster(room, 10.0).cast(np.array([1.0, 1.0, 0.0]), np.array([0.0]))
     assert ranges[0, 0] == 10.0
+
+
+def test_laser_off_the_map_or_inside_a_wall():
+    room = box_room(2.0, 2.0, 0.05)
+    caster = RayCaster(room, 10.0, min_range=0.5)  # the min_range jump must not leave the padded grid
+    off_map = caster.cast(np.array([[-3.0, 1.0, 0.0], [1.0, 9.0, 1.0]]), laser_angles(9))
+    assert (off_map == 10.0).all()
+    in_wall = RayCaster(room, 10.0).cast(np.array([-0.07, 1.0, 0.0]), np.array([0.0, math.pi]))[0]
+    assert in_wall == pytest.approx([0.0, 0.0], abs=1e-9)
+    # With a minimum range the beam starts 0.5 m out, inside the room, and finds the far wall.
+    from_wall = caster.cast(np.array([-0.07, 1.0, 0.0]), np.array([0.0]))[0, 0]
+    assert from_wall == pytest.approx(2.07, abs=0.02)
+
+
+def test_max_range_cuts_long_beams():
+    room = box_room(4.0, 1.0, 0.05)
+    ranges = RayCaster(room, 2.5).cast(np.array([0.5, 0.5, 0.0]), np.array([0.0, math.pi]))[0]
+    assert ranges[0] == 2.5 and ranges[1] == pytest.approx(0.5, abs=0.01)
