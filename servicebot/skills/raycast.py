@@ -6,13 +6,13 @@ A beam from ``origin`` along unit direction ``u`` returns the distance to the fi
 Method: distance-transform ray marching (sphere tracing). A precomputed Euclidean distance transform
 gives, for every cell, a *safe* distance: how far the nearest occupied cell is from any point of this
 cell (the gap between the two squares). A ray may therefore jump that far without passing through an
-obstacle. Near
-obstacles, where that jump gets shorter than the way out of the current cell, the ray steps exactly to
-the next cell border instead (a grid traversal, as in Amanatides & Woo), so it visits every cell it
-crosses and stops at the border of the first occupied one: the exact range on the grid, with 10-50x
-fewer steps than a cell-by-cell traversal in open space. Each ray is a short loop, compiled with numba
-(``@njit(cache=True)``, loaded from ``__pycache__`` after the first run); rays are independent, so
-the loop over poses can run in parallel threads when the machine has cores to spare.
+obstacle. Near obstacles, where that jump gets shorter than the way out of the current cell, the ray
+steps exactly to the next cell border instead (a grid traversal, as in Amanatides & Woo), so it visits
+every cell it crosses and stops at the border of the first occupied one: the exact range on the grid,
+with 10-50x fewer steps than a cell-by-cell traversal in open space (about 8 steps per beam in the
+house). The march is a plain loop compiled with numba (``@njit(cache=True)``, loaded from
+``__pycache__`` after the first run). It runs on one thread: on a small shared machine, waiting for a
+second thread's share of the rays costs more than it saves.
 """
 from __future__ import annotations
 
@@ -143,12 +143,20 @@ class RayCaster:
         """
         poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
         angles = np.asarray(angles, dtype=np.float64)
+        if not np.isfinite(angles).all():
+            raise ValueError("beam angles must be finite numbers")
         res, x0, y0, pad = self.grid.resolution, self.grid.origin[0], self.grid.origin[1], self.pad
         # Laser positions in padded-cell units (float64 keeps the tiny border-crossing nudge EXIT_EPS
         # larger than the rounding of positions), clipped onto the padded grid.
-        cos_pose, sin_pose = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        with np.errstate(invalid="ignore"):  # cos(inf) is NaN; such poses are handled below
+            cos_pose, sin_pose = np.cos(poses[:, 2]), np.sin(poses[:, 2])
         ox = np.clip((poses[:, 0] + sensor_offset * cos_pose - x0) / res + pad, 0, self.width - 1)
         oy = np.clip((poses[:, 1] + sensor_offset * sin_pose - y0) / res + pad, 0, self.rows + 2 * pad - 1)
+        # A pose with a NaN or infinity in it sees nothing: its laser goes to the outside ring (the
+        # kernel trusts its indices, so no non-finite position may reach it).
+        broken = ~(np.isfinite(ox) & np.isfinite(oy) & np.isfinite(cos_pose))
+        if broken.any():
+            ox[broken], oy[broken], cos_pose[broken], sin_pose[broken] = 0.0, 0.0, 1.0, 0.0
         # Every beam of a pose shares the first safe jump (from the laser's own cell), at least min_range.
         # (A laser inside an obstacle has step 0 there, so it starts at min_range.)
         origin_step = self.step_cells[np.floor(oy).astype(np.int64) * self.width + np.floor(ox).astype(np.int64)]

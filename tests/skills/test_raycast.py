@@ -60,3 +60,12 @@ def test_max_range_cuts_long_beams():
     room = box_room(4.0, 1.0, 0.05)
     ranges = RayCaster(room, 2.5).cast(np.array([0.5, 0.5, 0.0]), np.array([0.0, math.pi]))[0]
     assert ranges[0] == 2.5 and ranges[1] == pytest.approx(0.5, abs=0.01)
+
+
+def test_a_broken_pose_sees_nothing():
+    room = box_room(2.0, 2.0, 0.05)
+    ranges = RayCaster(room, 10.0).cast(np.array([[np.nan, 1.0, 0.0], [1.0, 1.0, np.inf], [1.0, 1.0, 0.0]]),
+                                        np.array([0.0]))
+    assert ranges[:2, 0].tolist() == [10.0, 10.0] and ranges[2, 0] == pytest.approx(1.0, abs=0.01)
+    with pytest.raises(ValueError):
+        RayCaster(room, 10.0).cast(np.array([1.0, 1.0, 0.0]), np.array([np.nan]))
