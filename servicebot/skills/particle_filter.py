@@ -121,6 +121,9 @@ class ParticleFilter:
         ranges = np.asarray(ranges, dtype=float)
         measured = ranges[self.beam_index] if len(ranges) == self.n_scan else ranges
         measured = np.minimum(measured, self.config.max_range)
+        if measured.shape != self.beam_angles.shape:
+            raise ValueError(f"scan has {len(ranges)} ranges; expected {self.n_scan} (the full scan) or "
+                             f"{len(self.beam_angles)} (the filter's beams)")
         simulated = self.caster.cast(self.particles, self.beam_angles, self.config.sensor_offset)
         return mean_capped_error(simulated, measured, float(self.config.max_beam_error))
 
