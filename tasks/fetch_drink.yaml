@@ -13,6 +13,7 @@ root:
     - find_object: {object: "{object}", place: "{from}"}
     - grasp: {object: "{object}"}
     - say: {text: "I have the {object}"}
+    - carry: {}
     - back_up: {}
     - navigate_to: {location: "{to}"}
     - fallback:

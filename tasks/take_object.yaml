@@ -18,6 +18,7 @@ root:
             - find_object: {object: "{object}", place: "{from}"}
             - grasp: {object: "{object}"}
     - say: {text: "I have the {object}"}
+    - carry: {}
     - back_up: {}
     - navigate_to: {location: "{location}"}
     - place_on: {location: "{location}"}

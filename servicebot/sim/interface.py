@@ -73,21 +73,8 @@ class RobotInterface:
         return self.arm_dynamics(side)[1]
 
     def arm_dynamics(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """(G(q), M(q)) of one arm, from one read of the joint states: gravity torques (7,) and mass matrix
-        block (7, 7), both from the robot's URDF model (PyBullet inverse dynamics and mass matrix)."""
-        import pybullet as p
-
-        from servicebot.robot_spec import ARM_JOINTS
-
-        robot = self._world.robot
-        q = [s[0] for s in p.getJointStates(robot.body, [robot.joint_index[n] for n in robot.movable],
-                                            physicsClientId=robot.client)]
-        zeros = [0.0] * len(q)
-        tau = p.calculateInverseDynamics(robot.body, q, zeros, zeros, physicsClientId=robot.client)
-        mass = np.array(p.calculateMassMatrix(robot.body, q, physicsClientId=robot.client))
-        pos = {n: i for i, n in enumerate(robot.movable)}
-        idx = [pos[n] for n in ARM_JOINTS[side]]
-        return np.array([tau[i] for i in idx]), mass[np.ix_(idx, idx)]
+        """(G(q), M(q)) of one arm: gravity torques (7,) and mass-matrix block (7, 7) from the robot's model."""
+        return self._world.robot.arm_dynamics(side)
 
     def gripper(self, side: str, opening: float, force: float = 2.0) -> None:
         self._world.robot.set_gripper(side, opening, force)

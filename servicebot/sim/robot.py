@@ -166,23 +166,26 @@ class Robot:
     def arm_mode(self, side: str) -> str:
         return self._arm_mode[side]
 
-    def gravity_torques(self, side: str) -> np.ndarray:
-        """Torques that hold the arm still against gravity at its current pose (PyBullet inverse dynamics)."""
+    def arm_dynamics(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """(G(q), M(q)) of one arm from one read of the joint states: the gravity torques (7,) that hold it
+        still (PyBullet inverse dynamics at zero velocity and acceleration) and its (7, 7) block of the
+        joint-space mass matrix. Both come from the robot's own model (its URDF), not from the world."""
         q = [s[0] for s in p.getJointStates(self.body, [self.joint_index[n] for n in self.movable],
                                             physicsClientId=self.client)]
         zeros = [0.0] * len(q)
         tau = p.calculateInverseDynamics(self.body, q, zeros, zeros, physicsClientId=self.client)
-        pos = {n: i for i, n in enumerate(self.movable)}
-        return np.array([tau[pos[n]] for n in ARM_JOINTS[side]])
-
-    def arm_inertia(self, side: str) -> np.ndarray:
-        """Diagonal of the joint-space mass matrix M_ii(q) for the arm's joints (the robot's own model)."""
-        q = [s[0] for s in p.getJointStates(self.body, [self.joint_index[n] for n in self.movable],
-                                            physicsClientId=self.client)]
         mass = np.array(p.calculateMassMatrix(self.body, q, physicsClientId=self.client))
         pos = {n: i for i, n in enumerate(self.movable)}
         idx = [pos[n] for n in ARM_JOINTS[side]]
-        return mass[idx, idx]
+        return np.array([tau[i] for i in idx]), mass[np.ix_(idx, idx)]
+
+    def gravity_torques(self, side: str) -> np.ndarray:
+        """Torques that hold the arm still against gravity at its current pose."""
+        return self.arm_dynamics(side)[0]
+
+    def arm_inertia(self, side: str) -> np.ndarray:
+        """Diagonal of the arm's joint-space mass matrix, M_ii(q)."""
+        return np.diag(self.arm_dynamics(side)[1]).copy()
 
     # --- grippers -----------------------------------------------------------------------------------
     def set_gripper(self, side: str, opening: float, force: float = 2.0) -> None:

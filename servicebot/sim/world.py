@@ -280,6 +280,8 @@ class SimWorld:
         """Record a Collision event when a robot link starts touching a wall or furniture."""
         touching = set()
         for contact in p.getContactPoints(bodyA=self.robot.body, physicsClientId=self.client):
+            if contact[8] > 0.0 and contact[9] <= 0.0:
+                continue  # within the contact margin but not touching: no force, no collision
             other = self.body_names.get(contact[2], "")
             if other == "wall" or other.startswith("furniture:") or other == "person":
                 key = (contact[3], contact[2])
