@@ -58,6 +58,10 @@ class LocalizerConfig:
     converged_std_rad: float = 0.06
     converged_delta_m: float = 0.12  # best particle's mean beam error when converged
     converged_updates: int = 3
+    # After a uniform start one wrong mode can look collapsed for a few updates: a global fix must hold
+    # longer (the robot turns meanwhile, so the laser sees the rest of the room) and explain the scan better.
+    global_converged_updates: int = 10
+    global_converged_delta_m: float = 0.06
     history_s: float = 1.0
 
 
@@ -165,11 +169,13 @@ class Localizer:
             self.kidnaps += 1
             self.state = GLOBAL
             self._good_updates = 0
+        delta_limit = cfg.global_converged_delta_m if self.state == GLOBAL else cfg.converged_delta_m
         good = (estimate.position_std < cfg.converged_std_m and estimate.heading_std < cfg.converged_std_rad
-                and self.filter.best_delta < cfg.converged_delta_m)
+                and self.filter.best_delta < delta_limit)
         self._good_updates = self._good_updates + 1 if good else 0
-        if self.state == GLOBAL and self._good_updates >= cfg.converged_updates:
+        if self.state == GLOBAL and self._good_updates >= cfg.global_converged_updates:
             self.state = TRACKING
+            self._good_updates = cfg.converged_updates  # converged as a tracking filter too
         # The estimate of the resampled set (the weighted one is for this scan; both agree when converged).
         self.filter_estimate = estimate
 

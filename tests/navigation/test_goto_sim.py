@@ -92,3 +92,21 @@ def test_kidnapped_robot_is_detected_and_recovers(house):
     distance, heading = pose_error(result.final_pose, house.locations["kitchen"].pose)
     assert distance <= 0.10 and heading <= 5.0
     assert result.errors[-1] < 0.05  # tracking again at the end
+
+
+def test_global_localization_then_go_home(house):
+    from servicebot.behaviors.navigation import GoHome, Localize
+
+    seen = {}
+
+    def build(context):
+        seen["context"] = context
+        return sequence(Localize(context, mode="global"), GoHome(context))
+
+    result = run_tree(noisy_scenario(house, seed=23, start="entrance"), build, time_limit=120)
+    assert result.status.name == "SUCCESS", result.failure
+    localized = next(e for e in result.events if e["kind"] == "localized")
+    assert localized["updates"] >= 10  # a uniform start takes more than the tracking start's few updates
+    assert "relocalized" not in [e["kind"] for e in result.events]  # the first global fix was the right one
+    distance, heading = pose_error(result.final_pose, house.start)
+    assert distance <= 0.10 and heading <= 5.0 and result.collisions == []
