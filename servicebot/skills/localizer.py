@@ -13,8 +13,10 @@ adds the odometry from the stamp to now.
 
 States: ``idle`` (no initial guess), ``tracking``, ``global`` (particles spread over the whole map, after
 a uniform start or a detected kidnapping; the estimate is not trusted until the particle cloud has
-collapsed: position std below ``converged_std_m`` and heading std below ``converged_std_rad`` on
-``converged_updates`` consecutive updates, with a scan that the best particle explains).
+collapsed: position std below ``converged_std_m`` and heading std below ``converged_std_rad`` with a
+scan the best particle explains (mean beam error below ``global_converged_delta_m``) on
+``global_converged_updates`` consecutive updates; a tracking start needs ``converged_updates``).
+The filter's own kidnap test (the best particle's beam error stays high) switches tracking to global.
 """
 from __future__ import annotations
 
