@@ -90,7 +90,7 @@ class MissionRunner:
         recording = opts.record or run_dir / "mission.rrd"
         wall = time.perf_counter()
         world = SimWorld(self.scenario.house, seed=self.scenario.seed, gui=opts.gui, noise=self.scenario.noise,
-                         start=self.scenario.true_start)
+                         start=self.scenario.true_start, odometry_origin=self.scenario.house.start)
         services: dict[str, Any] = {}
         try:
             robot = RobotInterface(world)

@@ -93,7 +93,7 @@ def run_demo(args: argparse.Namespace, seconds: float, title: str) -> dict:
     scenario = load_world_input(args)
     wall = time.perf_counter()
     world = SimWorld(scenario.house, seed=scenario.seed, gui=args.gui, noise=scenario.noise,
-                     start=scenario.true_start)
+                     start=scenario.true_start, odometry_origin=scenario.house.start)
     try:
         truth = GroundTruth(world)
         pattern = [  # (seconds, v, w, head pan, head tilt, left arm pose)

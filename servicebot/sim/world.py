@@ -69,7 +69,7 @@ class SimWorld:
 
     def __init__(self, house: House, seed: int = 0, gui: bool = False, noise: SensorNoise | None = None,
                  renderer: str = "auto", start: tuple[float, float, float] | None = None,
-                 solver_iterations: int = 20):
+                 solver_iterations: int = 20, odometry_origin: tuple[float, float, float] | None = None):
         self.house = house
         self.seed = seed
         self.noise = noise or SensorNoise()
@@ -92,15 +92,17 @@ class SimWorld:
         self.body_names: dict[int, str] = {}
         self.object_ids: dict[str, int] = {}
         self._build_house()
-        # The robot really stands at ``start``; its odometry frame is laid on the map at the start pose it is
-        # told (house.start), so a scenario's start noise is an error the robot has to localize away.
+        # The robot really stands at ``start``. Its odometry frame is laid on the map at ``odometry_origin``,
+        # the start pose it is told (by default where it really starts); a scenario passes its nominal start
+        # there, so the scenario's start noise is an error the robot has to localize away.
         start = start if start is not None else house.start
         self.robot = Robot(self.client, start)
         self._set_robot_collision_group()
         self.lidar = Lidar(self.client, self.robot, self.noise, np.random.default_rng([seed, 1]))
         self.camera = RGBDCamera(self.client, self.robot, self.noise, np.random.default_rng([seed, 2]),
                                  renderer=self.renderer)
-        self.odometry = WheelOdometry(self.robot, self.noise, np.random.default_rng([seed, 3]), origin=house.start)
+        self.odometry = WheelOdometry(self.robot, self.noise, np.random.default_rng([seed, 3]),
+                                      origin=odometry_origin if odometry_origin is not None else start)
         self.sensors = Readings()
         self._lidar_every = max(1, round(1.0 / (self.lidar.rate_hz * self.TIMESTEP)))
         self._odom_every = max(1, round(1.0 / (self.odometry.rate_hz * self.TIMESTEP)))

@@ -70,6 +70,7 @@ def test_odometry_starts_at_the_told_pose_not_the_true_one(tmp_path):
     from servicebot.sim.world import SimWorld
 
     scenario = load_scenario(write(tmp_path, SCENARIO))
-    with SimWorld(scenario.house, seed=scenario.seed, start=scenario.true_start) as world:
+    with SimWorld(scenario.house, seed=scenario.seed, start=scenario.true_start,
+                  odometry_origin=scenario.house.start) as world:
         assert np.allclose(world.sensors.odometry.pose, scenario.house.start, atol=1e-3)
         assert np.allclose(GroundTruth(world).robot_pose(), scenario.true_start, atol=1e-3)

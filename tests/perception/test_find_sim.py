@@ -25,7 +25,9 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios" / "perception"
 def test_finds_objects_on_the_desk(house, name):
     result = run_find(Scenario(house, seed=1), name)
     assert result["found"], result
-    assert result["frame"] == "map" and result["place"] == "desk" and result["map_source"] == "odometry"
+    assert result["frame"] == "map" and result["place"] == "desk"
+    # With navigation in the library the robot drives to the desk and localizes on the way.
+    assert result["map_source"] == "localizer"
     assert result["error_m"] < 0.02
     truth = np.array(house.object(name).position)  # where the house puts it (it stands still)
     assert np.linalg.norm(np.array(result["position"]) - truth) < 0.02
