@@ -50,6 +50,9 @@ JOINT_ACCELERATION = 2.0    # rad/s^2
 LINE_SPEED = 0.3            # rad/s in joint space along Cartesian lines (about 5 cm/s at the hand)
 SETTLED = 0.03              # rad: an arm this close to its goal has arrived
 HELD_KEY = "manipulation/held"
+RAISE_ABOVE_SURFACE = 0.05  # m: hand this far above a high surface before reaching over it
+PLACE_SPEED = 0.4           # rad/s: arm moves with an object in the hand (slower: less swing)
+SETTLE_BEFORE_LOWERING = 0.8  # s
 COMPENSATE_DAMPING = True
 
 
@@ -168,6 +171,10 @@ def robot_map_pose(context) -> np.ndarray:
     return np.asarray(pose if pose is not None else context.robot.odometry.pose, dtype=float)
 
 
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
 def blackboard_storage() -> dict:
     return py_trees.blackboard.Blackboard.storage
 
@@ -247,9 +254,16 @@ class Grasp(ScriptedBehaviour):
         radius = float(detection.get("radius") or (catalog.radius if catalog else 0.033))
         height = float(detection.get("height") or (catalog.height if catalog else 0.12))
         robot = self.context.robot
-        centre = to_current_base(detection["base"], detection.get("odom_pose", robot.odometry.pose),
-                                 robot.odometry.pose)
-        cylinder = gp.Cylinder(tuple(centre), radius, height)
+        round_ = detection.get("pose") == "round" or (catalog is not None and catalog.shape == "sphere")
+        seen_from = detection.get("odom_pose", robot.odometry.pose)
+        centre = to_current_base(detection["base"], seen_from, robot.odometry.pose)
+        shift = gp.sidestep_for_reach(centre)
+        if shift:
+            # Out of either arm's reach to the side: move the base along the surface first.
+            self.event("sidestep", object=name, metres=round(shift, 3))
+            yield from self.sidestep(shift)
+            centre = to_current_base(detection["base"], seen_from, robot.odometry.pose)
+        cylinder = gp.Cylinder(tuple(centre), radius, height, round=round_)
         arms = arm_driver(self.context)
         plan, reasons = None, []
         for side in gp.arm_order(name, centre, self.params["arm"]):
@@ -284,8 +298,46 @@ class Grasp(ScriptedBehaviour):
                 raise ManipulationFailure(f"the {name} slipped out of the {side} gripper")
             yield
         self.bb_write(HELD_KEY, {"object": name, "arm": side, "kind": plan.kind, "height": height,
-                                 "grip_above_bottom": grip_above_bottom})
+                                 "grip_above_bottom": grip_above_bottom, "pitch": plan.pitch})
         self.event("grasped", object=name, arm=side, grasp=plan.kind)
+
+    def sidestep(self, shift: float, speed: float = 0.15, turn_rate: float = 0.8) -> Iterator[None]:
+        """Move the base ``shift`` m to its left (right if negative) and face the same way again: turn a
+        quarter turn, drive straight, turn back, each closed on the odometry (a differential base cannot
+        strafe)."""
+        robot = self.context.robot
+        heading = float(robot.odometry.pose[2])
+        side = math.copysign(math.pi / 2, shift)
+        yield from self.turn_to(heading + side, turn_rate)
+        start = robot.odometry.pose[:2].copy()
+        deadline = self.context.now + 3.0 * abs(shift) / speed + 2.0
+        while math.hypot(*(robot.odometry.pose[:2] - start)) < abs(shift) - 0.005:
+            if self.context.now > deadline:
+                robot.stop()
+                raise ManipulationFailure(f"could not move {abs(shift):.2f} m sideways to reach the object (blocked?)")
+            remaining = abs(shift) - math.hypot(*(robot.odometry.pose[:2] - start))
+            error = _wrap(heading + side - float(robot.odometry.pose[2]))
+            robot.drive(min(speed, max(0.04, 1.5 * remaining)), 2.0 * error)
+            yield
+        robot.stop()
+        yield from self.turn_to(heading, turn_rate)
+
+    def turn_to(self, yaw: float, rate: float, tolerance: float = 0.01) -> Iterator[None]:
+        robot = self.context.robot
+        deadline = self.context.now + 10.0
+        while abs(_wrap(yaw - float(robot.odometry.pose[2]))) > tolerance:
+            if self.context.now > deadline:
+                robot.stop()
+                raise ManipulationFailure("turning the base before the grasp took longer than 10 s")
+            error = _wrap(yaw - float(robot.odometry.pose[2]))
+            robot.drive(0.0, float(np.clip(2.0 * error, -rate, rate)))
+            yield
+        robot.stop()
+        yield from self.pause(0.3)
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and self.context.robot is not None:
+            self.context.robot.stop()
 
     def reach_pre_grasp(self, arms: ArmDriver, side: str, plan: gp.GraspPlan, surface: float) -> Iterator[None]:
         """From wherever the arm is: via the prepare pose (hand up in front of the body), over the surface if
@@ -293,7 +345,18 @@ class Grasp(ScriptedBehaviour):
         ik = arms.ik[side]
         prepare = np.asarray(PREPARE_POSE[side], dtype=float)
         yield from self.move(arms, side, arms.move_to(side, prepare), "raising the arm")
-        if gp.needs_raised_approach(ik, prepare, plan.q_pre_grasp, surface, clearance=0.06):
+        here = prepare
+        if ik.chain.fk(prepare)[2, 3] < surface + RAISE_ABOVE_SURFACE:
+            # A surface above the prepare pose's hand (the kitchen counter): lift the hand above it while
+            # it is still behind the surface's edge, or the forward reach drives the hand into that edge.
+            try:
+                high = gp.plan_carry(ik, side, prepare, max(gp.CARRY_HEIGHT, surface + RAISE_ABOVE_SURFACE))
+            except gp.GraspPlanningError:
+                high = None
+            if high is not None:
+                yield from self.move(arms, side, arms.move_to(side, high), "lifting the hand above the surface")
+                here = high
+        if gp.needs_raised_approach(ik, here, plan.q_pre_grasp, surface, clearance=0.06):
             raised = plan.pre_grasp.copy()
             raised[2, 3] += 0.08
             over = ik.solve(raised, seed=plan.q_pre_grasp, rng=0)
@@ -337,11 +400,14 @@ class PlaceOn(ScriptedBehaviour):
         try:
             spot = gp.choose_place_spot(corners, side, others)
             plan = gp.plan_place(arms.ik[side], side, spot, surface.height, held["grip_above_bottom"], held["kind"],
-                                 arms.joint_positions(side))
+                                 arms.joint_positions(side), pitch=float(held.get("pitch", 0.0)))
         except gp.GraspPlanningError as error:
             raise ManipulationFailure(f"cannot put the {name} on the {place}: {error}") from None
         self.event("place_plan", object=name, place=place, spot=np.round(spot, 3).tolist())
-        yield from self.move(arms, side, arms.move_to(side, plan.q_pre_place, speed=0.6), "moving over the surface", 0.06)
+        yield from self.move_over(arms, side, plan, surface.height, float(held["grip_above_bottom"]))
+        # A tall object (the pringles) swings in the fingers after a brisk arm motion: let it settle, or it
+        # touches down tilted, tips over and rolls off the table.
+        yield from self.pause(SETTLE_BEFORE_LOWERING)
         # Lower along the line; contact shows as the hand lagging behind its reference.
         arms.follow_path(side, plan.lower_path, speed=0.15)
         ctrl = arms.controller(side)
@@ -366,6 +432,33 @@ class PlaceOn(ScriptedBehaviour):
         yield from self.move(arms, side, arms.follow_path(side, plan.retreat_path), "the retreat", 0.08)
         self.bb_write(HELD_KEY, None)
         self.event("placed", object=name, place=place)
+
+    def move_over(self, arms: ArmDriver, side: str, plan: gp.PlacePlan, surface: float,
+                  grip_above_bottom: float) -> Iterator[None]:
+        """From the carry pose to the pre-place pose without sweeping the held object into the surface's
+        edge: first straight up while still behind the edge when the object's bottom is below the surface
+        (the 0.9 m kitchen counter), then over it (via a raised pose if the joint move would dip)."""
+        ik = arms.ik[side]
+        here = arms.controller(side).goal
+        bottom_above = surface + grip_above_bottom + RAISE_ABOVE_SURFACE
+        if ik.chain.fk(here)[2, 3] < bottom_above:
+            try:
+                high = gp.plan_carry(ik, side, here, bottom_above)
+            except gp.GraspPlanningError:
+                high = None
+            if high is not None:
+                yield from self.move(arms, side, arms.move_to(side, high, speed=PLACE_SPEED), "lifting the object", 0.06)
+                here = high
+        if gp.needs_raised_approach(ik, here, plan.q_pre_place, surface + grip_above_bottom, front_x=0.3,
+                                    clearance=0.02):
+            raised = plan.pre_place.copy()
+            raised[2, 3] += 0.08
+            over = ik.solve(raised, seed=plan.q_pre_place, rng=0)
+            if over.success:
+                yield from self.move(arms, side, arms.move_to(side, over.q, speed=PLACE_SPEED), "reaching over the surface",
+                                     0.06)
+        yield from self.move(arms, side, arms.move_to(side, plan.q_pre_place, speed=PLACE_SPEED), "moving over the surface",
+                             0.06)
 
 
 # ------------------------------------------------------------------------------------------ hand-over
@@ -406,10 +499,16 @@ class Carry(ScriptedBehaviour):
             raise ManipulationFailure("holding nothing to carry (grasp first)")
         side = held["arm"]
         arms = arm_driver(self.context)
+        # Never lower the hand on the way in: after a grasp off a high surface (the kitchen counter) the
+        # object's bottom is only a lift above it, and lowering while pulling back drags it over the edge.
+        height = max(self.params["height"], float(arms.grip_pose(side)[2, 3]))
         try:
-            goal = gp.plan_carry(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
+            goal = gp.plan_carry(arms.ik[side], side, arms.joint_positions(side), height)
         except gp.GraspPlanningError as error:
-            raise ManipulationFailure(str(error)) from None
+            try:
+                goal = gp.plan_carry(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
+            except gp.GraspPlanningError:
+                raise ManipulationFailure(str(error)) from None
         yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "tucking the object in", 0.05)
         if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
             raise ManipulationFailure(f"the {held['object']} was dropped on the way")

@@ -65,6 +65,9 @@ class Cylinder:
     centre: tuple[float, float, float]
     radius: float
     height: float
+    #: A ball (an apple) rather than a can: the fingers' flat plates touch it only at its equator, so
+    #: the grasp closes there (see ``frontal_grasp_height``).
+    round: bool = False
 
     @property
     def bottom(self) -> float:
@@ -83,7 +86,9 @@ class GraspSettings:
     min_height: float = 0.065         # m, grip centre at least this far above the object's bottom (frontal)
     max_height: float = 0.10          # m, and at most this far (grasp long objects low: less tipping torque)
     top_down_below_top: float = 0.03  # m, top-down grip centre below the object's top
+    round_above_equator: float = 0.012  # m, frontal grip centre above a ball's equator (< FINGER_HALF_WIDTH)
     frontal_yaws: tuple[float, ...] = (0.0, -0.3, 0.3, 0.6, -0.6)   # rad, offsets from the shoulder's bearing
+    round_pitches: tuple[float, ...] = (0.4, 0.6)   # rad: a ball is first approached from above the front
     step: float = 0.01                # m between Cartesian waypoints
     max_joint_jump: float = 0.3       # rad between consecutive waypoints
     place_clearance: float = 0.01     # m, release height above the surface ...
@@ -109,6 +114,12 @@ class GraspPlan:
     tried: list[str] = field(default_factory=list)
 
     @property
+    def pitch(self) -> float:
+        """How far the approach points below the horizontal (rad): the place keeps it, so the object keeps
+        its orientation (a ball turned in the hand would be put down turned)."""
+        return float(math.asin(np.clip(-self.approach[2], -1.0, 1.0))) if self.kind == "frontal" else 0.0
+
+    @property
     def q_grasp(self) -> np.ndarray:
         return self.approach_path[-1]
 
@@ -131,9 +142,10 @@ class PlacePlan:
 
 
 # ------------------------------------------------------------------------------------------ orientation
-def frontal_rotation(yaw: float, flip: bool = False) -> np.ndarray:
-    """Grip-centre rotation approaching horizontally along yaw, fingers closing horizontally."""
-    d = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+def frontal_rotation(yaw: float, flip: bool = False, pitch: float = 0.0) -> np.ndarray:
+    """Grip-centre rotation approaching along yaw (tilted ``pitch`` rad downward), fingers closing
+    horizontally. Tilting turns the hand about its closing line, so the finger plates stay vertical."""
+    d = np.array([math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch), -math.sin(pitch)])
     z = -d
     y = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
     if flip:
@@ -184,9 +196,33 @@ def arm_order(object_name: str, centre: Sequence[float], preference: str = "auto
     return [first, "right" if first == "left" else "left"]
 
 
+# ------------------------------------------------------------------------------------------ reach
+def sidestep_for_reach(centre: Sequence[float], lane: float = 0.15, band: float = 0.25) -> float:
+    """How far the base should move sideways (m, + to its left) before grasping an object at ``centre``.
+
+    The arms reach best straight ahead of their shoulders (y = +-0.195): the desk and table locations put
+    an object about 0.15 m to one side. An object further out than ``band`` (an apple at the far end of
+    the kitchen counter, 0.5 m to the left) is beyond a comfortable reach of either arm, so the base first
+    shifts along the surface until the object is ``lane`` to the side of the nearer arm. Zero when it is
+    already within the band.
+    """
+    y = float(centre[1])
+    if abs(y) <= band:
+        return 0.0
+    return y - math.copysign(lane, y)
+
+
 # ------------------------------------------------------------------------------------------ grasp
 def frontal_grasp_height(cylinder: Cylinder, settings: GraspSettings) -> float:
-    """Grip centre height: the middle of the object, kept within [min_height, max_height] above its bottom."""
+    """Grip centre height: the middle of the object, kept within [min_height, max_height] above its bottom.
+
+    A ball is different: a vertical finger plate touches it only at its equator, and only while the
+    equator lies within the plate's width (FINGER_HALF_WIDTH either side of the grip centre). Closing
+    above the equator with the plate's lower edge still on it keeps the contact normals horizontal (no
+    squeeze pushing the ball down into the surface) while lifting the wrist as far as possible off it.
+    """
+    if cylinder.round:
+        return float(cylinder.centre[2]) + settings.round_above_equator
     return cylinder.bottom + float(np.clip(cylinder.height / 2, settings.min_height, settings.max_height))
 
 
@@ -195,6 +231,14 @@ def grasp_candidates(cylinder: Cylinder, arm: str, settings: GraspSettings) -> l
     centre = np.asarray(cylinder.centre, dtype=float)
     out = []
     bearing = shoulder_bearing(arm, centre[:2])
+    if cylinder.round:
+        # A ball can be held around any great circle through its equator points: approaching tilted down,
+        # the forearm and wrist stay well above the surface (on the 0.9 m kitchen counter a level approach
+        # brings the wrist within millimetres of its top). The grip centre is the ball's centre.
+        for pitch in settings.round_pitches:
+            for offset in settings.frontal_yaws:
+                for flip in (False, True):
+                    out.append(("frontal", frontal_rotation(bearing + offset, flip, pitch), centre.copy()))
     z = frontal_grasp_height(cylinder, settings)
     for offset in settings.frontal_yaws:
         yaw = bearing + offset
@@ -202,7 +246,8 @@ def grasp_candidates(cylinder: Cylinder, arm: str, settings: GraspSettings) -> l
         position = np.array([centre[0], centre[1], z]) + settings.depth * d
         for flip in (False, True):
             out.append(("frontal", frontal_rotation(yaw, flip), position))
-    z_top = cylinder.top - settings.top_down_below_top
+    # Top-down: fingers 3 cm below a can's top; around a ball's equator.
+    z_top = float(cylinder.centre[2]) if cylinder.round else cylinder.top - settings.top_down_below_top
     for yaw in (bearing, bearing + math.pi / 2):
         out.append(("top_down", top_down_rotation(yaw), np.array([centre[0], centre[1], z_top])))
     return out
@@ -296,8 +341,9 @@ def _inside(corners: np.ndarray, point: np.ndarray) -> bool:
 
 def plan_place(solver: NewtonRaphsonIK, arm: str, spot: Sequence[float], surface_height: float,
                grip_above_bottom: float, kind: str, seed: Sequence[float],
-               settings: GraspSettings | None = None) -> PlacePlan:
-    """Put the held object down with its centre over ``spot`` (x, y) and its bottom on the surface."""
+               settings: GraspSettings | None = None, pitch: float = 0.0) -> PlacePlan:
+    """Put the held object down with its centre over ``spot`` (x, y) and its bottom on the surface; a
+    frontal grasp is put down with the hand tilted by the grasp's ``pitch``."""
     settings = settings or GraspSettings()
     spot = np.asarray(spot, dtype=float)
     z_release = surface_height + grip_above_bottom + settings.place_clearance
@@ -305,11 +351,12 @@ def plan_place(solver: NewtonRaphsonIK, arm: str, spot: Sequence[float], surface
     if kind == "top_down":
         rotations = [top_down_rotation(bearing), top_down_rotation(bearing + math.pi / 2)]
     else:
-        rotations = [frontal_rotation(bearing + o, f) for o in settings.frontal_yaws for f in (False, True)]
+        rotations = [frontal_rotation(bearing + o, f, pitch) for o in settings.frontal_yaws for f in (False, True)]
     tried = []
     for rotation in rotations:
         d = -rotation[:, 2]
-        offset = settings.depth * d if kind != "top_down" else np.zeros(3)
+        offset = settings.depth * d if kind != "top_down" and abs(pitch) < 1e-6 else np.zeros(3)
+        offset[2] = 0.0
         release = pose(rotation, [spot[0] + offset[0], spot[1] + offset[1], z_release])
         pre = release.copy()
         pre[2, 3] += settings.place_above
@@ -356,7 +403,10 @@ def plan_hand_over(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], hei
     raise GraspPlanningError(f"no hand-over pose for the {arm} arm at height {height:.2f} m")
 
 
-def plan_carry(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], height: float = 0.95) -> np.ndarray:
+CARRY_HEIGHT = 0.95        # m: grip height for driving with an object (its bottom above the tables)
+
+
+def plan_carry(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], height: float = CARRY_HEIGHT) -> np.ndarray:
     """Joint vector holding the object upright close in front of the body, for driving."""
     sign = 1.0 if arm == "left" else -1.0
     for reach in (0.30, 0.33, 0.36, 0.40):
