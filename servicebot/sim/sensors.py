@@ -32,16 +32,28 @@ class Lidar:
         self.mount = (float(mount[0, 3]), float(mount[1, 3]), math.atan2(mount[1, 0], mount[0, 0]))
         self._dirs = np.stack([np.cos(self.angles), np.sin(self.angles), np.zeros(beams)], axis=1)
 
+    #: Rays are cast in two legs: most beams indoors hit within a few metres, and a short ray costs Bullet
+    #: far less broadphase traversal than a 10 m one, so only the beams that miss go on to full range.
+    FIRST_LEG = 4.0
+
+    def _cast(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        hits = p.rayTestBatch(starts.tolist(), ends.tolist(), collisionFilterMask=WORLD_GROUP,
+                              physicsClientId=self.client)
+        return np.fromiter((h[2] for h in hits), dtype=float, count=len(hits))
+
     def scan(self, stamp: float) -> LaserScan:
         origin, rot = self.robot.link_pose("laser_link")
         dirs = self._dirs @ rot.T
-        starts = origin + dirs * self.range_min
-        ends = origin + dirs * self.range_max
-        hits = p.rayTestBatch(starts.tolist(), ends.tolist(), collisionFilterMask=WORLD_GROUP,
-                              physicsClientId=self.client)
-        fraction = np.fromiter((h[2] for h in hits), dtype=float, count=len(hits))
-        ranges = self.range_min + fraction * (self.range_max - self.range_min)
-        hit = fraction < 1.0
+        near, split, far = self.range_min, min(self.FIRST_LEG, self.range_max), self.range_max
+        ranges = np.full(len(dirs), far)
+        first = self._cast(origin + dirs * near, origin + dirs * split)
+        hit = first < 1.0
+        ranges[hit] = near + first[hit] * (split - near)
+        if split < far and not hit.all():
+            rest = ~hit
+            second = self._cast(origin + dirs[rest] * split, origin + dirs[rest] * far)
+            ranges[np.flatnonzero(rest)[second < 1.0]] = split + second[second < 1.0] * (far - split)
+            hit[np.flatnonzero(rest)[second < 1.0]] = True
         if self.noise.lidar_sigma > 0:
             ranges[hit] += self.rng.normal(0.0, self.noise.lidar_sigma, hit.sum())
         ranges = np.clip(ranges, self.range_min, self.range_max)

@@ -196,3 +196,12 @@ def test_tiny_renderer_fallback_renders_the_same_scene(make_world):
     assert tiny.renderer == "tiny"
     a, b = egl.capture(), tiny.capture()
     assert abs(float(np.median(a.depth)) - float(np.median(b.depth))) < 0.05
+
+
+def test_two_leg_ray_casting_gives_the_single_cast_ranges(make_world):
+    world = make_world(noise=SensorNoise(lidar_sigma=0.0), start=(5.0, 6.0, 0.3))  # long beams down the hall
+    two_legs = world.lidar.scan(world.time).ranges
+    world.lidar.FIRST_LEG = world.lidar.range_max
+    one_cast = world.lidar.scan(world.time).ranges
+    assert (two_legs > 4.0).sum() > 20  # the second leg really ran
+    assert np.allclose(two_legs, one_cast, atol=1e-9)
