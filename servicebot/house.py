@@ -141,7 +141,12 @@ class House:
     objects: tuple[PlacedObject, ...]
     locations: dict[str, Location]
     person: Person | None
-    start: tuple[float, float, float]
+    start: tuple[float, float, float]  # where the robot is told it starts this run (a scenario may change it)
+    home: tuple[float, float, float] | None = None  # the house file's start pose: where "go home" goes
+
+    @property
+    def home_pose(self) -> tuple[float, float, float]:
+        return self.home if self.home is not None else self.start
 
     # --- lookups with one clear message for an unknown name --------------------------------------
     def location(self, name: str) -> Location:
@@ -359,7 +364,7 @@ def load_house(path: str | Path = DEFAULT_HOUSE) -> House:
     top.done()
 
     house = House(name, path, size, wall_height, thickness, tuple(walls), tuple(doors), tuple(rooms),
-                  tuple(furniture), places, catalog, tuple(objects), locations, person, start)
+                  tuple(furniture), places, catalog, tuple(objects), locations, person, start, home=start)
     _check_geometry(house, object_where, location_where)
     return house
 

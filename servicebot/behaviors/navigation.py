@@ -16,8 +16,8 @@ localizer detects a kidnapping it stops and turns in place until the particle fi
 globally, then re-plans; when the navigator fails it clears the obstacle layer and tries again; every
 recovery is bounded (``attempts``) and a failure names its reason.
 
-The robot's knowledge of where it starts is the house file's ``robot.start`` (not the scenario's
-perturbed pose, which is the ground truth): ``localize`` starts tracking around it, or around the
+The robot's knowledge of where it starts is the house's ``start`` (a scenario's start noise is applied
+to the simulated robot only, see :class:`servicebot.scenario.Scenario`): ``localize`` starts tracking around it, or around the
 location ``near`` names, with a spread that covers the start noise.
 """
 from __future__ import annotations
@@ -38,13 +38,8 @@ START_STD = (0.25, 0.25, 0.2)  # m, m, rad: spread of the tracking start around 
 
 
 def nominal_start(house) -> tuple[float, float, float]:
-    """The start pose the house file states (a scenario's start noise is not known to the robot)."""
-    from servicebot.house import load_house
-
-    try:
-        return tuple(load_house(house.file).start)
-    except Exception:  # noqa: BLE001 - a house built in memory: its start is all there is
-        return tuple(house.start)
+    """The start pose the robot is told (a scenario's start noise stays in the simulator)."""
+    return tuple(house.start)
 
 
 def localization_map(house, resolution: float = 0.025):
@@ -362,13 +357,13 @@ class NavigateTo(MissionBehaviour):
 
 @register
 class GoHome(NavigateTo):
-    """Drive back to where the robot starts (the house file's ``robot.start``)."""
+    """Drive back home: the house file's ``robot.start`` (wherever a scenario made this run start)."""
 
     NAME = "go_home"
     PARAMS = {"attempts": Param(int, default=3), "timeout": Param(float, default=240.0)}
 
     def goal_pose(self) -> tuple[float, float, float]:
-        return nominal_start(self.context.house)
+        return tuple(self.context.house.home_pose)
 
     def goal_label(self) -> str:
         return "home"

@@ -32,6 +32,9 @@ class RunOptions:
     status_line: bool = True  # a live line on stderr
     services: dict[str, Any] = field(default_factory=dict)  # extra or replacement services (tests)
     speak: bool = True
+    #: Scoring-side observers: each is called once as ``observer(world, context)`` when the mission starts
+    #: (e.g. to sample ground truth against the robot's estimate); behaviours never see them.
+    observers: list[Callable[[Any, MissionContext], Any]] = field(default_factory=list)
 
 
 @dataclass
@@ -100,6 +103,8 @@ class MissionRunner:
             recorder = Recorder(recording, world, self.scenario.house)
             context.listeners.append(recorder.log_event)
             services["recorder"] = recorder
+            for observer in opts.observers:
+                observer(world, context)
             root = self.task.build(context)
             tree = py_trees.trees.BehaviourTree(root)
             tree.setup(timeout=15)

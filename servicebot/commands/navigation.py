@@ -1,4 +1,4 @@
-"""`servicebot goto LOCATION` and `servicebot map-from-scans`: navigation in the simulated house.
+"""`servicebot goto LOCATION` and `servicebot map --from-scans`: navigation in the simulated house.
 
 ``goto`` runs the task ``tasks/goto.yaml`` (``localize`` then ``navigate_to``) through the mission runner
 and judges it by the simulator's ground truth: final position and heading error, wall and furniture
@@ -6,7 +6,7 @@ collisions, and the localization error (estimate against truth, sampled at every
 filter has converged). Without ``--scenario`` the start pose gets the default start noise (uniform
 +-0.1 m, +-5 deg) drawn from ``--seed``.
 
-``map-from-scans`` drives the robot along a route through every named location, steering by its true
+``map --from-scans`` drives the robot along a route through every named location, steering by its true
 pose (mapping with known poses), integrates every laser scan into a log-odds occupancy grid and writes it
 as map_server PGM + YAML; it prints the agreement with the house's ground-truth map.
 """
@@ -38,11 +38,13 @@ def noisy_scenario(house, seed: int, start: str | None = None, noise=DEFAULT_STA
     from servicebot.scenario import Scenario
 
     rng = np.random.default_rng(seed)
-    x, y, yaw = house.location(start).pose if start else house.start
+    told = house.location(start).pose if start else house.start
+    x, y, yaw = told
     pose = (x + rng.uniform(-noise[0], noise[0]), y + rng.uniform(-noise[1], noise[1]),
             yaw + math.radians(rng.uniform(-noise[2], noise[2])))
     extra = tuple(Furniture(f"box {i}", box, (0.55, 0.35, 0.2), movable=True) for i, box in enumerate(obstacles))
-    return Scenario(replace(house, start=pose, furniture=house.furniture + extra), seed)
+    # The robot is told ``told``; it really stands at ``pose``.
+    return Scenario(replace(house, start=told, furniture=house.furniture + extra), seed, true_start=pose)
 
 
 class TruthProbe:
@@ -97,16 +99,9 @@ def run_goto(location: str, scenario, gui: bool = False, time_limit: float = 240
         raise unknown_name("location", location, list(house.locations))
     task = load_task(TASK_FILE, house, {"location": location, "start": start})
     probes: list[TruthProbe] = []
-
-    class ProbedRunner(MissionRunner):
-        # The runner keeps its world to itself; the probe needs it for ground truth (see the report).
-        def _default_services(self, context, run_dir_):
-            services = super()._default_services(context, run_dir_)
-            probes.append(TruthProbe(context.robot._world, context))
-            return services
-
-    options = RunOptions(gui=gui, run_dir=run_dir, time_limit=time_limit, status_line=status_line, speak=False)
-    report = ProbedRunner(task, scenario, options, task.expect).run()
+    options = RunOptions(gui=gui, run_dir=run_dir, time_limit=time_limit, status_line=status_line, speak=False,
+                         observers=[lambda world, context: probes.append(TruthProbe(world, context))])
+    report = MissionRunner(task, scenario, options, task.expect).run()
     probe = probes[0]
     goal = house.location(location).pose
     pose = probe.final_pose
@@ -227,12 +222,3 @@ def register(subparsers) -> None:
     goto.add_argument("--house", type=Path, default=DEFAULT_HOUSE, help="house file (default: assets/house.yaml)")
     goto.add_argument("--time-limit", type=float, default=240.0, help="sim seconds (default 240)")
     goto.set_defaults(handler=handle_goto)
-
-    mapping = subparsers.add_parser("map-from-scans", help="drive through the house and build a map from the "
-                                                           "laser (log-odds, known poses)")
-    mapping.add_argument("--out", type=Path, required=True, help="output folder")
-    mapping.add_argument("--name", default="map", help="file name stem (default 'map')")
-    mapping.add_argument("--seed", type=int, default=0)
-    mapping.add_argument("--house", type=Path, default=DEFAULT_HOUSE, help="house file")
-    mapping.add_argument("--json", action="store_true", help="print one JSON object")
-    mapping.set_defaults(handler=handle_map_from_scans)

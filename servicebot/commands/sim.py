@@ -160,6 +160,10 @@ def print_summary(summary: dict, as_json: bool) -> None:
 
 # --- map ----------------------------------------------------------------------------------------------
 def handle_map(args: argparse.Namespace) -> int:
+    if args.from_scans:
+        from servicebot.commands.navigation import handle_map_from_scans
+
+        return handle_map_from_scans(args)
     if args.resolution <= 0:
         raise UserError(f"--resolution must be positive, got {args.resolution}")
     house = load_house(args.house)
@@ -186,4 +190,8 @@ def register(subparsers) -> None:
     mapping.add_argument("--name", default="map", help="file name stem (default 'map')")
     mapping.add_argument("--resolution", type=float, default=0.05, help="metres per cell (default 0.05)")
     mapping.add_argument("--house", type=Path, default=DEFAULT_HOUSE, help="house file")
+    mapping.add_argument("--from-scans", action="store_true",
+                         help="build the map from laser scans along a route through the house (log-odds)")
+    mapping.add_argument("--seed", type=int, default=0, help="random seed for --from-scans")
+    mapping.add_argument("--json", action="store_true", help="with --from-scans: print the result as JSON")
     mapping.set_defaults(handler=handle_map)

@@ -36,7 +36,8 @@ def run_tree(scenario: Scenario, build, time_limit: float = 120.0, on_tick=None)
     from servicebot.sim.interface import RobotInterface
     from servicebot.sim.world import SimWorld
 
-    world = SimWorld(scenario.house, seed=scenario.seed, noise=scenario.noise)
+    world = SimWorld(scenario.house, seed=scenario.seed, noise=scenario.noise, start=scenario.true_start,
+                     odometry_origin=scenario.house.start)
     try:
         truth = GroundTruth(world)
         context = MissionContext(scenario.house, clock=lambda: world.time, robot=RobotInterface(world))

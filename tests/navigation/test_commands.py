@@ -1,4 +1,4 @@
-"""`servicebot goto` argument errors and `servicebot map-from-scans` on a short route."""
+"""`servicebot goto` argument errors and `servicebot map --from-scans` on a short route."""
 from __future__ import annotations
 
 import pytest
@@ -25,3 +25,10 @@ def test_map_from_scans_agrees_with_the_house_map(house, tmp_path):
     written = GridMap.load(tmp_path / "map.yaml")
     assert written.shape == (280, 220) and written.resolution == 0.05
     assert (written.data == 100).sum() > 500 and (written.data == 0).sum() > 5000
+
+
+def test_map_from_scans_is_a_form_of_the_map_command():
+    from servicebot.cli import build_parser
+
+    args = build_parser().parse_args(["map", "--from-scans", "--out", "somewhere", "--seed", "3"])
+    assert args.from_scans and args.seed == 3 and str(args.out) == "somewhere"

@@ -108,5 +108,5 @@ def test_global_localization_then_go_home(house):
     localized = next(e for e in result.events if e["kind"] == "localized")
     assert localized["updates"] >= 10  # a uniform start takes more than the tracking start's few updates
     assert "relocalized" not in [e["kind"] for e in result.events]  # the first global fix was the right one
-    distance, heading = pose_error(result.final_pose, house.start)
+    distance, heading = pose_error(result.final_pose, house.home_pose)
     assert distance <= 0.10 and heading <= 5.0 and result.collisions == []
