@@ -6,7 +6,10 @@ decoder (baseline: default settings, JSGF grammar) and by ours (two passes + gra
 servicebot/hri/speech_in.py). Figures: exact-intent rate and ms per utterance after the model is loaded.
 
 Gestures: every shared photo (assets/people) and landmark fixture (tests/data/hand_landmarks) against
-its expected label, and ms per 640x480 frame for hands (still-image mode), hands (video mode) and pose.
+its expected label, and ms per 640x480 frame (median and p95 wall time, median CPU time of this process,
+all threads) for pose and for the hand settings in HAND_SETTINGS: the current default (still-image
+mode, full model, the baseline) against the lite model, a downscaled input, and tracking (video) mode,
+on one stream of the photos timed frame by frame in turn. Each setting's photo labels are checked too.
 """
 from __future__ import annotations
 
@@ -87,49 +90,109 @@ def speech(quick: bool) -> dict:
     return out
 
 
+#: Hand settings measured against the current default (the baseline, first). ``input`` is the side the
+#: 640x480 frame is shrunk to before MediaPipe sees it (the landmarks are normalized, so they map back).
+HAND_SETTINGS = {
+    "baseline_still_full": {"video": False, "hand_model_complexity": 1, "max_hands": 2},
+    "still_lite": {"video": False, "hand_model_complexity": 0, "max_hands": 2},
+    "still_full_320x240_input": {"video": False, "hand_model_complexity": 1, "max_hands": 2, "input": (320, 240)},
+    "video_full_2_hands": {"video": True, "hand_model_complexity": 1, "max_hands": 2},
+    "video_full_1_hand": {"video": True, "hand_model_complexity": 1, "max_hands": 1},
+    "video_lite_2_hands": {"video": True, "hand_model_complexity": 0, "max_hands": 2},
+    "video_full_1_hand_redetect_10": {"video": True, "hand_model_complexity": 1, "max_hands": 1,
+                                      "redetect_after": 10},
+    "video_lite_1_hand": {"video": True, "hand_model_complexity": 0, "max_hands": 1},
+}
+CLIP_FRAMES = 8  # a stream shows each photo for this many frames, then the next one
+
+
+def _hand_accuracy(recognizer, setting: dict, images: dict) -> list[str]:
+    """Misread photos: each once (still mode) or as a clip of CLIP_FRAMES frames, every frame judged (video)."""
+    wrong = []
+    for name, image in images.items():
+        frames = [image] * (CLIP_FRAMES if setting["video"] else 1)
+        got = [_analyze(recognizer, setting, frame).gesture for frame in frames]
+        if any(g != PHOTO_LABELS[name] for g in got):
+            wrong.append(f"{name}: {sorted(set(got))}")
+    return wrong
+
+
+def _analyze(recognizer, setting: dict, frame: np.ndarray):
+    import cv2
+
+    if "input" in setting:
+        frame = cv2.resize(frame, setting["input"], interpolation=cv2.INTER_AREA)
+    return recognizer.analyze(frame, pose=False)
+
+
+def _stats(seconds: list[float]) -> dict:
+    ms = 1000 * np.asarray(seconds)
+    return {"ms_median": round(float(np.median(ms)), 1), "ms_p95": round(float(np.percentile(ms, 95)), 1)}
+
+
 def gestures(quick: bool) -> dict:
+    """Labels of the fixtures and photos, and ms per 640x480 frame for each hand setting (interleaved)."""
     import cv2
 
     from servicebot.hri.gestures import GestureRecognizer, classify_hand, load_landmarks, read_image
 
-    correct, total, wrong = 0, 0, []
+    wrong = []
     for name, label in FIXTURE_LABELS.items():
         points, handedness = load_landmarks(ROOT / "tests" / "data" / "hand_landmarks" / name)
         got = classify_hand(points, handedness).label
-        correct, total = correct + (got == label), total + 1
         if got != label:
             wrong.append(f"{name}: {got}")
-    frames = {name: cv2.resize(read_image(ROOT / "assets" / "people" / name), (640, 480))
-              for name in PHOTO_LABELS}
-    repeats = 2 if quick else 10
-    timings = {}
-    with GestureRecognizer(pose=True) as still:
-        for name, label in PHOTO_LABELS.items():
-            got = still.analyze_file(ROOT / "assets" / "people" / name).gesture
-            correct, total = correct + (got == label), total + 1
-            if got != label:
-                wrong.append(f"{name}: {got}")
-        for frame in frames.values():  # first calls are slower: not measured
-            still.analyze(frame)
-        for part, model in (("hands_still_ms", still.hands), ("pose_ms", still.pose)):
-            times = []
-            for _ in range(repeats):
-                for frame in frames.values():
-                    start = time.perf_counter()
-                    model.process(frame)
-                    times.append(time.perf_counter() - start)
-            timings[part] = round(1000 * float(np.median(times)), 1)
-    with GestureRecognizer(pose=False, video=True) as tracker:
-        frame = frames["thumbs_up_hand.jpg"]
-        tracker.analyze(frame)
-        times = []
-        for _ in range(repeats * 4):
-            start = time.perf_counter()
-            tracker.analyze(frame)
-            times.append(time.perf_counter() - start)
-        timings["hands_video_ms"] = round(1000 * float(np.median(times)), 1)
-    return {"accuracy": round(correct / total, 4), "correct": correct, "n": total, "wrong": wrong,
-            "frame": "640x480", **timings}
+    photos = {name: read_image(ROOT / "assets" / "people" / name) for name in PHOTO_LABELS}
+    with GestureRecognizer(pose=True) as default:  # the CLI's --image settings, pose included
+        for name, image in photos.items():
+            if default.analyze(image).gesture != PHOTO_LABELS[name]:
+                wrong.append(f"{name}: {default.analyze(image).gesture}")
+        frames = [cv2.resize(image, (640, 480)) for image in photos.values()]
+        for frame in frames:  # first calls are slower: not measured
+            default.analyze(frame)
+        pose_times = []
+        for _ in range(2 if quick else 6):
+            for frame in frames:
+                start = time.perf_counter()
+                default.pose.process(frame)
+                pose_times.append(time.perf_counter() - start)
+    n = len(FIXTURE_LABELS) + len(PHOTO_LABELS)
+    out = {"accuracy": round((n - len(wrong)) / n, 4), "correct": n - len(wrong), "n": n, "wrong": wrong,
+           "frame": "640x480", "pose_ms": _stats(pose_times)}
+
+    # Every setting on the same frames, one frame each in turn, so a busy machine slows them alike.
+    settings = {k: v for k, v in HAND_SETTINGS.items() if not quick or k in ("baseline_still_full",
+                                                                             "video_full_1_hand_redetect_10")}
+    recognizers = {k: GestureRecognizer(max_hands=v["max_hands"], pose=False, video=v["video"],
+                                        hand_model_complexity=v["hand_model_complexity"],
+                                        redetect_after=v.get("redetect_after", 0))
+                   for k, v in settings.items()}
+    try:
+        misread = {k: _hand_accuracy(recognizers[k], v, {n: f for n, f in zip(photos, frames)})
+                   for k, v in settings.items()}
+        wall = {k: [] for k in settings}
+        cpu = {k: [] for k in settings}
+        rounds = 1 if quick else 4
+        stream = [frame for _ in range(rounds) for frame in frames for _ in range(CLIP_FRAMES)]
+        for frame in stream:  # a video of the photos, each shown for CLIP_FRAMES frames
+            for k, v in settings.items():
+                start, start_cpu = time.perf_counter(), time.process_time()
+                _analyze(recognizers[k], v, frame)
+                wall[k].append(time.perf_counter() - start)
+                cpu[k].append(time.process_time() - start_cpu)
+    finally:
+        for recognizer in recognizers.values():
+            recognizer.close()
+    base = _stats(wall["baseline_still_full"])
+    hands = {}
+    for k in settings:
+        stats = _stats(wall[k])
+        hands[k] = {**stats, "cpu_ms_median": _stats(cpu[k])["ms_median"],
+                    "median_ratio_over_baseline": round(stats["ms_median"] / base["ms_median"], 2),
+                    "photos_misread": misread[k]}
+    out["hands"] = hands
+    out["frames_timed_per_setting"] = len(stream)
+    return out
 
 
 def run(quick: bool = False) -> dict:

@@ -1,9 +1,9 @@
 """Gesture recognition off the tick thread: hand a camera frame over, pick the result up on a later tick.
 
-MediaPipe takes 50-150 ms per 640 x 480 frame here and a second to load its models - too long for one
-tick of a 20 Hz behaviour tree. :class:`GestureWatcher` owns one worker thread; the MediaPipe graphs are
-made on that thread at the first frame (and so only in missions that look for gestures) and used only
-there. ``submit(rgb)`` returns a :class:`concurrent.futures.Future` of a
+MediaPipe takes 20-50 ms per 640 x 480 frame here (more when the machine is busy) and a second to load
+its models - too long for one tick of a 20 Hz behaviour tree. :class:`GestureWatcher` owns one worker
+thread; the MediaPipe graphs are made on that thread at the first frame (and so only in missions that
+look for gestures) and used only there. ``submit(rgb)`` returns a :class:`concurrent.futures.Future` of a
 :class:`~servicebot.hri.gestures.GestureResult` at once.
 
 The camera itself is read by the behaviour, on the tick thread (the simulator is not thread-safe);
@@ -31,8 +31,12 @@ class GestureWatcher:
             return self._factory()
         from servicebot.hri.gestures import GestureRecognizer
 
-        # One hand is enough to answer the robot, and the pose model doubles the time per frame.
-        return GestureRecognizer(max_hands=2, pose=False)
+        # The frames are one camera's stream: tracking mode (video=True) follows the hand from frame to
+        # frame instead of running the palm detector on each (about 0.4x the time per frame, see
+        # bench/hri.py). One hand answers the robot; a tracked hand that shows nothing for 10 frames is
+        # dropped and the whole frame searched again, so a hand resting in view cannot hide the one that
+        # gestures. The pose model would double the time per frame and the answer needs only the hands.
+        return GestureRecognizer(max_hands=1, pose=False, video=True, redetect_after=10)
 
     def _load(self) -> None:
         if self._recognizer is None:

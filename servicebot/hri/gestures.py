@@ -21,6 +21,14 @@ without any model:
   degrees of image up / down (a sideways thumb is ``none``); four fingers curled and the thumb folded
   -> ``fist``; anything else -> ``none``.
 
+A hand cut by the image border counts less. MediaPipe still places all 21 landmarks when part of the
+hand is outside the picture (normalized coordinates below 0 or above 1), but those points are guesses:
+in the simulator a photo whose thumb was cut off by the camera's border read as thumbs down. So a hand
+whose thumb or finger joints (landmarks 2-20; the wrist and thumb base may leave the picture, a forearm
+usually does) lie outside the image shows ``none``, and a hand with any of landmarks 1-20 within
+``BORDER_MARGIN`` of the border keeps its label at ``BORDER_SCORE_FACTOR`` of its score, so that a
+whole hand in the same frame wins (see :func:`discount_border`).
+
 From the pose: ``persons`` (MediaPipe's legacy pose model finds at most one person per image), which
 hands are raised (wrist above its shoulder in the image) and an arm pointing sideways (elbow nearly
 straight, the arm more than 45 degrees away from hanging down).
@@ -51,6 +59,10 @@ THUMB_MAX_BEND = 50.0  # summed over the thumb's MCP and IP joints
 THUMB_MIN_REACH = 0.6  # thumb tip to index knuckle, in palm lengths
 THUMB_VERTICAL_TOLERANCE = 60.0  # degrees from straight up / down
 OPEN_PALM_TOLERANCE = 60.0  # degrees the held-up hand may lean from straight up
+
+BORDER_MARGIN = 0.03  # of the image width / height: a landmark this near the border may be cut
+BORDER_SCORE_FACTOR = 0.5  # a hand touching the border counts half against a whole one
+GUESSED_WHEN_CUT = tuple(range(2, 21))  # landmarks a label rests on (not the wrist or the thumb base)
 
 MEDIAPIPE_FIX = ("reinstall it with the set-up script: rm .venv/.servicebot-installed && bin/servicebot "
                  "(it installs mediapipe==0.10.21 with --no-deps and its run-time needs)")
@@ -119,10 +131,12 @@ class HandGesture:
     angle: float | None = None
     handedness: str | None = None
     score: float = 1.0
+    touches_border: bool = False  # some landmarks are at or beyond the image border (see discount_border)
 
     def as_dict(self) -> dict:
         return {"gesture": self.label, "direction": self.direction,
-                "angle": None if self.angle is None else round(self.angle, 1), "handedness": self.handedness}
+                "angle": None if self.angle is None else round(self.angle, 1), "handedness": self.handedness,
+                "touches_border": self.touches_border}
 
 
 def classify_hand(points: np.ndarray, handedness: str | None = None, score: float = 1.0) -> HandGesture:
@@ -158,6 +172,25 @@ def classify_hand(points: np.ndarray, handedness: str | None = None, score: floa
             return HandGesture("none", handedness=handedness, score=score)
         return HandGesture("fist", handedness=handedness, score=score)
     return HandGesture("none", handedness=handedness, score=score)
+
+
+def discount_border(hand: HandGesture, normalized: np.ndarray, margin: float = BORDER_MARGIN) -> HandGesture:
+    """A hand's gesture with the image border taken into account (``normalized``: 21 x [x, y(, z)] in [0, 1]).
+
+    Landmarks 2-20 outside the image: the label rests on guessed points, so it becomes ``none``.
+    Landmarks 1-20 within ``margin`` of the border: the label stays, its score drops to
+    ``BORDER_SCORE_FACTOR`` of itself, so :func:`main_gesture` prefers a whole hand.
+    """
+    xy = np.asarray(normalized, dtype=float)[:, :2]
+    outside = (xy < 0.0) | (xy > 1.0)
+    near = (xy < margin) | (xy > 1.0 - margin)
+    if not near[1:].any():
+        return hand
+    if outside[list(GUESSED_WHEN_CUT)].any():
+        return HandGesture("none", handedness=hand.handedness, score=hand.score * BORDER_SCORE_FACTOR,
+                           touches_border=True)
+    return HandGesture(hand.label, hand.direction, hand.angle, hand.handedness,
+                       hand.score * BORDER_SCORE_FACTOR, touches_border=True)
 
 
 def load_landmarks(path: str | Path) -> tuple[np.ndarray, str | None]:
@@ -258,16 +291,35 @@ def main_gesture(hands: list[HandGesture]) -> str:
 
 
 class GestureRecognizer:
-    """MediaPipe hands (+ pose) on RGB frames. ``video=True`` tracks hands between frames (faster)."""
+    """MediaPipe hands (+ pose) on RGB frames; make one and reuse it for every frame (loading takes ~1 s).
+
+    ``video=True`` is for a stream of frames from one camera (a video file, a webcam, the robot's head
+    camera): MediaPipe then tracks each hand from the previous frame's landmarks and runs its palm
+    detector only while it tracks fewer than ``max_hands`` hands, which saves most of the work per
+    frame. Do not use it for unrelated still images. With ``max_hands=1`` tracking skips the palm
+    detector on every frame that follows a found hand (about 0.4x the baseline's time per frame in
+    bench/hri.py), but it could keep following a hand that rests in view while the other one gestures:
+    ``redetect_after`` frames in a row of tracked hands showing no gesture restart the tracker, so the
+    palm detector looks at the whole frame again (0: never). ``hand_model_complexity`` 1 is MediaPipe's full
+    hand model, 0 its lite one (both bundled; lite does about 0.7x the work but misread one rotated
+    photo here, see bench/hri.py). ``pose=False`` skips the pose model (and so ``persons``), which is
+    as slow as the hands; :meth:`analyze` can also skip it per frame.
+    """
 
     def __init__(self, max_hands: int = 2, pose: bool = True, video: bool = False,
-                 min_detection_confidence: float = 0.5):
+                 min_detection_confidence: float = 0.5, hand_model_complexity: int = 1,
+                 redetect_after: int = 0):
+        if hand_model_complexity not in (0, 1):
+            raise ValueError("hand_model_complexity: 0 (lite) or 1 (full) are bundled with MediaPipe")
         solutions = load_mediapipe()
         self.hands = solutions.hands.Hands(static_image_mode=not video, max_num_hands=max_hands,
-                                           model_complexity=1,
+                                           model_complexity=hand_model_complexity,
                                            min_detection_confidence=min_detection_confidence)
         # model_complexity 1 is the pose model MediaPipe bundles; 0 and 2 would be downloaded.
         self.pose = solutions.pose.Pose(static_image_mode=not video, model_complexity=1) if pose else None
+        self.max_hands = max_hands
+        self.redetect_after = redetect_after if video else 0
+        self._idle_tracked = 0  # frames in a row with max_hands tracked hands and no gesture
 
     def close(self) -> None:
         self.hands.close()
@@ -280,8 +332,8 @@ class GestureRecognizer:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def analyze(self, rgb: np.ndarray) -> GestureResult:
-        """One RGB uint8 frame (H, W, 3) -> its gestures and persons."""
+    def analyze(self, rgb: np.ndarray, pose: bool = True) -> GestureResult:
+        """One RGB uint8 frame (H, W, 3) -> its gestures and persons (``pose=False``: hands only)."""
         frame = np.ascontiguousarray(rgb[..., :3], dtype=np.uint8)
         height, width = frame.shape[:2]
         scale = np.array([width, height, width], dtype=float)  # normalized -> pixels, z like x
@@ -289,18 +341,25 @@ class GestureRecognizer:
         found = self.hands.process(frame)
         hands = []
         for landmarks, handed in zip(found.multi_hand_landmarks or [], found.multi_handedness or []):
-            points = np.array([[q.x, q.y, q.z] for q in landmarks.landmark]) * scale
+            normalized = np.array([[q.x, q.y, q.z] for q in landmarks.landmark])
             label = handed.classification[0]
-            hands.append(classify_hand(points, label.label, float(label.score)))
-        persons, pose = 0, None
-        if self.pose is not None:
+            hand = classify_hand(normalized * scale, label.label, float(label.score))
+            hands.append(discount_border(hand, normalized))
+        if self.redetect_after:
+            idle = len(hands) >= self.max_hands and main_gesture(hands) == "none"
+            self._idle_tracked = self._idle_tracked + 1 if idle else 0
+            if self._idle_tracked >= self.redetect_after:
+                self.hands.reset()  # the next frame runs the palm detector on the whole frame
+                self._idle_tracked = 0
+        persons, body_gesture = 0, None
+        if self.pose is not None and pose:
             body = self.pose.process(frame)
             if body.pose_landmarks is not None:
                 persons = 1
                 marks = body.pose_landmarks.landmark
                 points = np.array([[q.x, q.y, q.z] for q in marks]) * scale
-                pose = classify_pose(points, np.array([q.visibility for q in marks]))
-        return GestureResult(main_gesture(hands), hands, persons, pose, time.perf_counter() - start)
+                body_gesture = classify_pose(points, np.array([q.visibility for q in marks]))
+        return GestureResult(main_gesture(hands), hands, persons, body_gesture, time.perf_counter() - start)
 
     def analyze_file(self, path: str | Path) -> GestureResult:
         return self.analyze(read_image(path))

@@ -172,3 +172,56 @@ def test_cli_gesture_json(capsys):
     assert (record["gesture"], record["persons"]) == ("none", 1)
     assert main(["gesture", "--image", str(ROOT / "pyproject.toml")]) == 2
     assert "not an image" in capsys.readouterr().err
+
+
+def _shifted(points, dy):
+    p = np.array(points, dtype=float)
+    p[:, 1] += dy
+    return p
+
+
+def test_hands_cut_by_the_border_count_less():
+    from servicebot.hri.gestures import BORDER_SCORE_FACTOR, discount_border, main_gesture
+
+    thumb, _ = load_landmarks(FIXTURES / "thumb_up.json")  # normalized image coordinates
+    whole = classify_hand(thumb, score=0.9)
+    assert discount_border(whole, thumb) == whole  # well inside the picture: unchanged
+    top = float(thumb[:, 1].min())  # the thumb tip is the highest point
+    assert int(np.argmin(thumb[:, 1])) == 4
+    near = _shifted(thumb, 0.01 - top)  # the thumb tip 1 % below the top border
+    touching = discount_border(classify_hand(near, score=0.9), near)
+    assert touching.label == "thumbs_up" and touching.touches_border
+    assert touching.score == pytest.approx(0.9 * BORDER_SCORE_FACTOR)
+    cut = _shifted(thumb, -0.05 - top)  # the thumb tip beyond the border: its position is a guess
+    hand = discount_border(classify_hand(cut, score=0.9), cut)
+    assert classify_hand(cut).label == "thumbs_up" and hand.label == "none" and hand.touches_border
+    # A whole hand in the same frame wins over one touching the border, whatever their raw scores.
+    fist, _ = load_landmarks(FIXTURES / "fist.json")
+    assert main_gesture([touching, discount_border(classify_hand(fist, score=0.6), fist)]) == "fist"
+    # Only the wrist at the border (a forearm entering the picture) is no cut.
+    wrist_low = _shifted(thumb, 1.0 - float(thumb[0, 1]) + 0.02)
+    wrist_low[1:, 1] = np.minimum(wrist_low[1:, 1], 0.9)
+    assert not discount_border(classify_hand(wrist_low), wrist_low).touches_border
+
+
+def test_photo_with_the_thumb_cut_by_the_border_is_no_gesture(recognizer):
+    image = read_image(PHOTOS / "thumbs_up_hand.jpg")
+    cut = np.ascontiguousarray(image[250:])  # the thumb leaves through the top border
+    result = recognizer.analyze(cut)
+    assert len(result.hands) == 1 and result.hands[0].touches_border
+    assert result.gesture == "none"  # the whole model reads it as a fist
+
+
+def test_tracking_one_hand_follows_a_stream_and_redetects():
+    thumbs = cv2.resize(read_image(PHOTOS / "thumbs_up_hand.jpg"), (640, 480))
+    sitting = cv2.resize(read_image(PHOTOS / "person_sitting.jpg"), (640, 480))
+    with GestureRecognizer(max_hands=1, pose=False, video=True, redetect_after=3) as tracker:
+        resets = []
+        restart = tracker.hands.reset
+        tracker.hands.reset = lambda: (resets.append(len(got)), restart())
+        got = []
+        for frame in [sitting] * 4 + [thumbs] * 4 + [sitting] * 2:
+            got.append(tracker.analyze(frame).gesture)
+        # A new scene loses the tracked hand for one frame; the palm detector finds the next one.
+        assert got[:4] == ["none"] * 4 and got[5:8] == ["thumbs_up"] * 3 and got[8:] == ["none"] * 2
+        assert resets == [2]  # the third idle tracked frame (index 2) restarted the tracker
