@@ -20,6 +20,7 @@ root:
         - hand_over: {}
         - place_on: {place: low table}
     - say: {text: "Here is your {object}"}
+    - prepare_arms: {}          # bring the arm in (held out, or over the table) before driving
     - navigate_to: {location: home}
 expect:
   - any_of:

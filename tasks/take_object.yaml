@@ -41,6 +41,9 @@ root:
                 - wait: {seconds: 2}
                 - carry: {}
     - back_up: {distance: 0.4}
+    # The arm that put the object down is still reaching out over the surface: bring it in before driving
+    # (an arm sticking out catches door frames). Holding the object, it stays held, close to the body.
+    - prepare_arms: {}
     - navigate_to: {location: home}
 expect:
   - any_of:

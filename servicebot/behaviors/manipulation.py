@@ -13,7 +13,12 @@ last set-point), so a held object stays held while the base drives.
 
 The grasp is physical: open, approach along the gripper axis, close with a force limit until the fingers
 stall on the object (contact felt from the finger joint, no ground truth), lift, hold. No constraint
-attaches the object. Poses come from the blackboard, never from the simulator:
+attaches the object. An object too far to one side for either arm (the apple at the end of the kitchen
+counter, 0.5 m left of the kitchen location) is first brought into reach by a sideways shift of the base
+(turn, drive, turn back on odometry); a ball is grasped at its centre with the hand tilted down, and the
+place keeps that tilt. Over a surface higher than the prepare pose's hand (the 0.9 m counter) the hand
+is lifted above it before it reaches forward, and an object is lifted above it before it is carried over
+the edge. Poses come from the blackboard, never from the simulator:
 
 - ``detections/<object>`` (written by ``find_object``): {"base": [x, y, z] centre in base_link at detection
   time, "odom_pose": [x, y, yaw] odometry at that time, optional "height", "radius", "standing"}. The grasp

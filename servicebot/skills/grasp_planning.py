@@ -15,6 +15,12 @@ sides, so the grip y axis is horizontal. Two families of grasp do that:
 - top-down: the approach is d = (0, 0, -1); grip z = up, the closing line y horizontal (any yaw), the grip
   centre 3 cm below the object's top, so the palm stays above it.
 
+A ball (``Cylinder.round``: the apple) is touched by the flat finger plates only at its equator. Any
+approach whose closing line is horizontal grips it there, so it is first approached tilted down
+(``frontal_rotation(yaw, pitch=...)``: the hand turned about its closing line, the plates still vertical)
+with the grip centre at the ball's centre: the forearm and wrist then stay well above the surface it lies
+on. The place puts it down with the same tilt, so it keeps its orientation.
+
 A grasp is a sequence of poses: pre-grasp (``approach_distance`` back along d), grasp, then lift (straight
 up). Each pose is solved by Newton-Raphson IK (servicebot.skills.inverse_kinematics) as a full 6-DoF target
 and the straight lines between them by the Cartesian line follower (servicebot.skills.trajectory), so a
