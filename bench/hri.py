@@ -95,7 +95,8 @@ def speech(quick: bool) -> dict:
 HAND_SETTINGS = {
     "baseline_still_full": {"video": False, "hand_model_complexity": 1, "max_hands": 2},
     "still_lite": {"video": False, "hand_model_complexity": 0, "max_hands": 2},
-    "still_full_320x240_input": {"video": False, "hand_model_complexity": 1, "max_hands": 2, "input": (320, 240)},
+    "still_full_320x240_input": {"video": False, "hand_model_complexity": 1, "max_hands": 2,
+                                 "input": (320, 240)},
     "video_full_2_hands": {"video": True, "hand_model_complexity": 1, "max_hands": 2},
     "video_full_1_hand": {"video": True, "hand_model_complexity": 1, "max_hands": 1},
     "video_lite_2_hands": {"video": True, "hand_model_complexity": 0, "max_hands": 2},
@@ -107,7 +108,8 @@ CLIP_FRAMES = 8  # a stream shows each photo for this many frames, then the next
 
 
 def _hand_accuracy(recognizer, setting: dict, images: dict) -> list[str]:
-    """Misread photos: each once (still mode) or as a clip of CLIP_FRAMES frames, every frame judged (video)."""
+    """Misread photos: each once (still mode), or as a clip of CLIP_FRAMES frames with every frame judged
+    (video mode)."""
     wrong = []
     for name, image in images.items():
         frames = [image] * (CLIP_FRAMES if setting["video"] else 1)

@@ -64,6 +64,12 @@ VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
 #: 197 -> 201 exact intents (91.2 -> 93.1 %; the bench's own set 69 -> 70 of 72), ~20 % more decode time.
 #: Tried and not kept: wider beams (61/72), wip / pip / lw changes, fillprob, batch CMN, padding or trimming
 #: the silence around the speech, voting over dither seeds or settings (the errors are systematic).
+#: Also tried for the last misses ("shelf" / "home" heard as "table" by en-029 / en-gb-x-rp at 220 wpm),
+#: on the bench's set (seed 0) and two held-out sets (seeds 3, 4; 216 utterances, 205 exact now): when
+#: only the second pass gave a sentence, force-aligning the sentences one word away from it and taking
+#: the best score - worse (188 of 216; the alignment score favours some words whatever was said) and
+#: ~200 ms more; JSGF weights on the location words by their length (exp(-a * phones)) - 206 (a = 0.3)
+#: and 204 (a = 1.0) of 216, within noise. Neither kept.
 POCKETSPHINX_FIRST_PASS = {"dither": True, "seed": 1, "topn": 8}
 POCKETSPHINX_SECOND_PASS = {"dither": True, "seed": 1, "silprob": 1e-10, "topn": 8}
 #: How far (in words) a rescoring candidate may be from the first-pass hypothesis.

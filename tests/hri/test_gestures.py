@@ -225,3 +225,8 @@ def test_tracking_one_hand_follows_a_stream_and_redetects():
         # A new scene loses the tracked hand for one frame; the palm detector finds the next one.
         assert got[:4] == ["none"] * 4 and got[5:8] == ["thumbs_up"] * 3 and got[8:] == ["none"] * 2
         assert resets == [2]  # the third idle tracked frame (index 2) restarted the tracker
+
+
+def test_only_the_bundled_hand_models_are_accepted():
+    with pytest.raises(ValueError, match="bundled"):
+        GestureRecognizer(hand_model_complexity=2, pose=False)
