@@ -448,7 +448,7 @@ class PlaceOn(ScriptedBehaviour):
         bottom_above = surface + grip_above_bottom + RAISE_ABOVE_SURFACE
         if ik.chain.fk(here)[2, 3] < bottom_above:
             try:
-                high = gp.plan_carry(ik, side, here, bottom_above)
+                high, _ = gp.plan_carry_between(ik, side, here, bottom_above, surface + grip_above_bottom + 0.01)
             except gp.GraspPlanningError:
                 high = None
             if high is not None:
@@ -508,12 +508,10 @@ class Carry(ScriptedBehaviour):
         # object's bottom is only a lift above it, and lowering while pulling back drags it over the edge.
         height = max(self.params["height"], float(arms.grip_pose(side)[2, 3]))
         try:
-            goal = gp.plan_carry(arms.ik[side], side, arms.joint_positions(side), height)
+            goal, _ = gp.plan_carry_between(arms.ik[side], side, arms.joint_positions(side), height,
+                                            self.params["height"])
         except gp.GraspPlanningError as error:
-            try:
-                goal = gp.plan_carry(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
-            except gp.GraspPlanningError:
-                raise ManipulationFailure(str(error)) from None
+            raise ManipulationFailure(str(error)) from None
         yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "tucking the object in", 0.05)
         if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
             raise ManipulationFailure(f"the {held['object']} was dropped on the way")

@@ -424,6 +424,19 @@ def plan_carry(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], height:
     raise GraspPlanningError(f"no carry pose for the {arm} arm at height {height:.2f} m")
 
 
+def plan_carry_between(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], highest: float, lowest: float,
+                       step: float = 0.02) -> tuple[np.ndarray, float]:
+    """The highest carry pose from ``highest`` down to ``lowest`` (m, every ``step``) that the arm reaches:
+    (joint vector, grip height). Close to the body the hand reaches only so high (about 1.02 m)."""
+    heights = list(np.arange(highest, lowest - 1e-9, -step)) if highest > lowest else []
+    for height in [*heights, lowest]:
+        try:
+            return plan_carry(solver, arm, seed, float(height)), float(height)
+        except GraspPlanningError:
+            continue
+    raise GraspPlanningError(f"no carry pose for the {arm} arm between {lowest:.2f} and {highest:.2f} m")
+
+
 # ------------------------------------------------------------------------------------------ sweeps
 def grip_heights(solver: NewtonRaphsonIK, path: Sequence[Sequence[float]]) -> np.ndarray:
     """(k, 3) grip-centre positions along a joint path (for clearance checks)."""

@@ -30,7 +30,9 @@ def test_apple_at_the_end_of_the_counter_is_reached_by_a_sidestep_grasped_and_tu
         carry = Carry(mission.context)
         assert run(mission, carry, 20) == Status.SUCCESS, carry.feedback_message
         pos, _ = mission.truth.object_pose("apple")
-        assert pos[2] > 0.95 and mission.scorer.held_by("apple") is not None   # still above the counter
+        # Tucked in but not lowered: the hand reaches only ~1.02 m close to the body, the apple stays clear of
+        # the counter (its bottom above 0.9 m).
+        assert pos[2] - 0.04 > 0.9 + 0.05 and mission.scorer.held_by("apple") is not None
     finally:
         mission.close()
 
