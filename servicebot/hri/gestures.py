@@ -175,7 +175,9 @@ def classify_hand(points: np.ndarray, handedness: str | None = None, score: floa
 
 
 def discount_border(hand: HandGesture, normalized: np.ndarray, margin: float = BORDER_MARGIN) -> HandGesture:
-    """A hand's gesture with the image border taken into account (``normalized``: 21 x [x, y(, z)] in [0, 1]).
+    """A hand's gesture with the image border taken into account.
+
+    ``normalized``: the hand's 21 landmarks as MediaPipe gives them, x and y in [0, 1] inside the image.
 
     Landmarks 2-20 outside the image: the label rests on guessed points, so it becomes ``none``.
     Landmarks 1-20 within ``margin`` of the border: the label stays, its score drops to
@@ -294,16 +296,18 @@ class GestureRecognizer:
     """MediaPipe hands (+ pose) on RGB frames; make one and reuse it for every frame (loading takes ~1 s).
 
     ``video=True`` is for a stream of frames from one camera (a video file, a webcam, the robot's head
-    camera): MediaPipe then tracks each hand from the previous frame's landmarks and runs its palm
-    detector only while it tracks fewer than ``max_hands`` hands, which saves most of the work per
-    frame. Do not use it for unrelated still images. With ``max_hands=1`` tracking skips the palm
-    detector on every frame that follows a found hand (about 0.4x the baseline's time per frame in
-    bench/hri.py), but it could keep following a hand that rests in view while the other one gestures:
+    camera): MediaPipe then follows each hand from the previous frame's landmarks, and runs its palm
+    detector only while it tracks fewer than ``max_hands`` hands. With ``max_hands=2`` and one hand in
+    view that is still every frame (0.9x the still-image time in bench/hri.py); with ``max_hands=1`` the
+    detector is skipped on every frame that follows a found hand (0.45x). Do not use it for unrelated
+    still images. One tracked hand could be a hand resting in view while the other one gestures:
     ``redetect_after`` frames in a row of tracked hands showing no gesture restart the tracker, so the
-    palm detector looks at the whole frame again (0: never). ``hand_model_complexity`` 1 is MediaPipe's full
-    hand model, 0 its lite one (both bundled; lite does about 0.7x the work but misread one rotated
-    photo here, see bench/hri.py). ``pose=False`` skips the pose model (and so ``persons``), which is
-    as slow as the hands; :meth:`analyze` can also skip it per frame.
+    palm detector looks at the whole frame again (0: never; the detector may pick the same hand).
+
+    ``hand_model_complexity`` 1 is MediaPipe's full hand model, 0 its lite one (both bundled; lite takes
+    about 0.7x the time but misread a rotated photo in tests/hri, so still images keep the full one).
+    ``pose=False`` skips the pose model (and so ``persons``), which is slower than the hands;
+    :meth:`analyze` can also skip it per frame.
     """
 
     def __init__(self, max_hands: int = 2, pose: bool = True, video: bool = False,
