@@ -4,7 +4,9 @@ Views: :class:`~servicebot.sim.perception_views.ViewStager` renders the house's 
 kitchen counter, low table, shelf) with a random subset of the drink, pringles and apple plus 1-3 pieces of
 clutter in their colours (orange ball, red box, yellow box), the robot 0-0.55 m back from the surface's
 location, the head aimed at a random point of it (objects cut by the border happen), random light
-direction. Seeds 2000+ (the recognizer was trained on seeds 0 and 1: these views are fresh to it).
+direction. Seeds 2000+ (the recognizer was trained on seeds 0 and 1: these views are fresh to it); ``run(seed=5000)``
+or ``python bench/perception.py --seed=5000`` gives a second, disjoint range to check that nothing was tuned
+to the first.
 
 Figures (medians unless said otherwise):
 
@@ -14,8 +16,8 @@ Figures (medians unless said otherwise):
 * ``precision`` / ``recall`` over ``views``: a detection is right when it names an object on that surface and
   at least half of its mask lies on that object (``precision_3d_within_3cm`` also asks its centre to be
   within 3 cm: objects cut by the border miss that more often); an object counts as present when at least
-  150 of its pixels are visible. With the trained recognizer at the robot's operating point (probability
-  >= 0.6) and, as the baseline, without it (colour range + size check);
+  150 of its pixels are visible. With the trained recognizer at the robot's operating point (the probability
+  its training chose on held-out *training* views and stored with the weights, 0.6 without one) and, as the baseline, without it (colour range + size check);
 * ``recognizer_accuracy``: labels of every colour region of the views (truth from the renderer's object ids;
   clutter and stray pixels are "none"), against naming each region after its colour range;
 * ``segmentation_centroid_ms``: one 640x480 frame, HSV segmentation of the three target colours (opening,
@@ -33,7 +35,8 @@ import cv2
 import numpy as np
 
 from servicebot.house import load_house
-from servicebot.perception import CLUTTER, NONE_LABEL, detect, load_recognizer, target_catalog, view_samples
+from servicebot.perception import (CLUTTER, NONE_LABEL, detect, load_recognizer, operating_confidence, target_catalog,
+                                   view_samples)
 from servicebot.skills.color_segmentation import segment_catalog, split_wrapping_range
 from servicebot.skills.object_detection import region_cloud
 from servicebot.skills.point_cloud import organized_cloud, transform_points
@@ -93,7 +96,8 @@ def score(views, world_ids, catalog, recognizer) -> dict:
     detections of whole objects (not cut by the border, not occluded) 0.6-1.5 m from the camera.
     """
     right = right_3d = wrong = present = found = 0
-    ours, baseline = [], []
+    ours, baseline, wrong_detail = [], [], []
+    names_by_id = {i: n for n, i in world_ids.items()}
     for view in views:
         staged = [n for n in view.centres_map if n not in CLUTTER]
         visible = {n for n in staged if view.visible_pixels(n, world_ids) >= MIN_VISIBLE_PX}
@@ -104,6 +108,11 @@ def score(views, world_ids, catalog, recognizer) -> dict:
             on_object = det.label in staged and (view.segmentation[det.mask] == world_ids[det.label]).mean() >= 0.5
             if not on_object or det.label in matched:
                 wrong += 1
+                ids, counts = np.unique(view.segmentation[det.mask], return_counts=True)
+                wrong_detail.append({"label": det.label, "confidence": round(det.confidence, 3),
+                                     "mostly_on": names_by_id.get(int(ids[np.argmax(counts)]), "background"),
+                                     "area_px": det.area_px, "touches_border": det.touches_border,
+                                     "occluded": det.occluded})
                 continue
             matched.add(det.label)
             right += 1
@@ -119,7 +128,7 @@ def score(views, world_ids, catalog, recognizer) -> dict:
     detections = max(right + wrong, 1)
     return {"precision": right / detections, "recall": found / max(present, 1),
             "precision_3d": right_3d / detections, "right": right, "wrong": wrong, "present": present,
-            "ours": np.array(ours), "baseline": np.array(baseline)}
+            "ours": np.array(ours), "baseline": np.array(baseline), "wrong_detail": wrong_detail}
 
 
 def colour_range_accuracy(views, world_ids, targets) -> float:
@@ -148,19 +157,22 @@ def stats(values: np.ndarray, prefix: str) -> dict:
             f"{prefix}_max": round(float(values.max()), 2)}
 
 
-def run(quick: bool = False) -> dict:
+def run(quick: bool = False, seed: int = SEED, view_count: int | None = None) -> dict:
+    """The figures over ``view_count`` (default 200, 12 when ``quick``) views of seed ``seed`` (default
+    2000; any seed other than the recognizer's training seeds gives fresh views, e.g. 5000 as a second
+    range)."""
     from servicebot.sim.perception_views import ViewStager, seeded_views
 
-    n_views = 12 if quick else 200
+    n_views = view_count if view_count is not None else 12 if quick else 200
     house = load_house()
     recognizer = load_recognizer()
     if recognizer is None:
         raise RuntimeError("no assets/recognizer.npz: run `servicebot train-recognizer` first")
     catalog = house.catalog
     targets = target_catalog(catalog, recognizer)
-    with ViewStager(house, CLUTTER, seed=SEED) as stager:
+    with ViewStager(house, CLUTTER, seed=seed) as stager:
         t0 = time.perf_counter()
-        views = list(seeded_views(stager, SEED, n_views))
+        views = list(seeded_views(stager, seed, n_views))
         render_ms = 1e3 * (time.perf_counter() - t0) / n_views
         world_ids = dict(stager.world.object_ids)
     with_recognizer = score(views, world_ids, catalog, recognizer)
@@ -184,16 +196,18 @@ def run(quick: bool = False) -> dict:
     detection_ms = float(np.median([median_ms(lambda v=v: detect(v.image, catalog, recognizer), repeats)
                                     for v in frames]))
     out = {
-        "views": n_views, "objects_present": with_recognizer["present"],
+        "seed": seed, "views": n_views, "objects_present": with_recognizer["present"],
         **stats(ours_r, "centroid_error_mm"),
         "centroid_within_1cm": round(float(np.mean(ours_r <= 10.0)), 4) if len(ours_r) else None,
         "centroids_measured": int(len(ours_r)),
         **stats(base_r, "baseline_surface_centroid_error_mm"),
         "centroid_error_ratio_baseline_over_ours": (round(float(np.median(base_r) / np.median(ours_r)), 1)
                                                     if len(ours_r) else None),
+        "operating_point": operating_confidence(recognizer),
         "precision": round(with_recognizer["precision"], 4), "recall": round(with_recognizer["recall"], 4),
         "precision_3d_within_3cm": round(with_recognizer["precision_3d"], 4),
         "right_detections": with_recognizer["right"], "wrong_detections": with_recognizer["wrong"],
+        "wrong_detection_details": with_recognizer["wrong_detail"],
         "baseline_precision_without_recognizer": round(colour_only["precision"], 4),
         "baseline_recall_without_recognizer": round(colour_only["recall"], 4),
         "baseline_wrong_detections_without_recognizer": colour_only["wrong"],
@@ -209,4 +223,5 @@ def run(quick: bool = False) -> dict:
 
 if __name__ == "__main__":
     import json
-    print(json.dumps(run(quick="--quick" in sys.argv)))
+    seeds = [int(a.split("=", 1)[1]) for a in sys.argv[1:] if a.startswith("--seed=")]
+    print(json.dumps(run(quick="--quick" in sys.argv, seed=seeds[0] if seeds else SEED)))

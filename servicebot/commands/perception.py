@@ -128,15 +128,18 @@ def handle_train(args: argparse.Namespace) -> int:
     from servicebot.house import load_house
     from servicebot.perception import RECOGNIZER_INFO, RECOGNIZER_PATH, save_recognizer, train_from_sim
 
+    if args.folds == 1 or args.folds < 0 or args.folds > args.views:
+        raise UserError(f"--folds {args.folds}: use 0 (no operating-point choice) or 2..--views")
     if args.views < 10 or args.test_views < 1:
         raise UserError(f"--views {args.views} / --test-views {args.test_views}: need at least 10 and 1 views")
     house = load_house(args.house) if args.house else load_house()
     recognizer, info = train_from_sim(house, seed=args.seed, views=args.views, test_views=args.test_views,
-                                      hidden=args.hidden, epochs=args.epochs)
+                                      hidden=args.hidden, epochs=args.epochs, folds=args.folds)
     out = Path(args.out) if args.out else RECOGNIZER_PATH
     info_path = out.with_suffix(".json") if args.out else RECOGNIZER_INFO
     command = ["servicebot", "train-recognizer", "--seed", str(args.seed), "--views", str(args.views),
-               "--test-views", str(args.test_views), "--hidden", str(args.hidden), "--epochs", str(args.epochs)]
+               "--test-views", str(args.test_views), "--hidden", str(args.hidden), "--epochs", str(args.epochs),
+               "--folds", str(args.folds)]
     info = {"command": shlex.join(command), "made_by": "servicebot/perception.py:train_from_sim",
             "house": str(Path(house.file).name), **info}
     save_recognizer(recognizer, info, out, info_path)
@@ -145,7 +148,7 @@ def handle_train(args: argparse.Namespace) -> int:
     else:
         print(f"recognizer {', '.join(info['classes'])}: {info['training_regions']} training regions from "
               f"{args.views} views, accuracy {info['test_accuracy']:.4f} on {info['test_regions']} regions of "
-              f"{args.test_views} fresh views; saved {out} and {info_path}")
+              f"{args.test_views} fresh views; operating point {recognizer.min_confidence}; saved {out} and {info_path}")
     return 0
 
 
@@ -165,6 +168,9 @@ def register(subparsers) -> None:
     train.add_argument("--test-views", type=int, default=100, help="fresh views to measure accuracy on")
     train.add_argument("--hidden", type=int, default=48, help="hidden units")
     train.add_argument("--epochs", type=int, default=300)
+    train.add_argument("--folds", type=int, default=5,
+                       help="cross-validation folds over the training views that choose the operating point "
+                            "(0: keep the default 0.6)")
     train.add_argument("--house", type=Path, default=None, help="house file (default: assets/house.yaml)")
     train.add_argument("--out", type=Path, help="weights file (default assets/recognizer.npz, info beside it)")
     train.add_argument("--json", action="store_true")

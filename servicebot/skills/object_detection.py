@@ -238,14 +238,10 @@ def size_confidence(shape: ShapeEstimate, object_type, pose: str, tolerance: flo
     return float(np.exp(-np.sum(log_ratios ** 2) / (2 * tolerance ** 2)))
 
 
-def is_occluded(region: Region, depth: np.ndarray, ring_pixels: int = 2, margin: float = 0.02,
-                min_fraction: float = 0.05) -> bool:
-    """Whether something in front hides part of the region: at least ``min_fraction`` of the pixels just
-    outside its outline are closer to the camera than the region's nearest points (minus ``margin``).
-
-    An occluded object, like one cut by the image border, shows less than its size, so neither its height
-    nor the size check can be trusted.
-    """
+def occluded_fraction(region: Region, depth: np.ndarray, ring_pixels: int = 2, margin: float = 0.02) -> float:
+    """The fraction of the pixels just outside the region's outline (a ring ``ring_pixels`` wide) that are
+    closer to the camera than the region's nearest points (5th depth percentile) minus ``margin``: 0 for an
+    object standing free, up to about a half for one mostly hidden behind something."""
     x, y, w, h = region.bbox
     y0, x0 = max(y - ring_pixels, 0), max(x - ring_pixels, 0)
     y1, x1 = min(y + h + ring_pixels, depth.shape[0]), min(x + w + ring_pixels, depth.shape[1])
@@ -253,15 +249,35 @@ def is_occluded(region: Region, depth: np.ndarray, ring_pixels: int = 2, margin:
     window = depth[y0:y1, x0:x1]
     inside = window[mask & (window > 0)]
     if len(inside) == 0:
-        return False
+        return 0.0
     kernel = np.ones((2 * ring_pixels + 1, 2 * ring_pixels + 1), np.uint8)
     ring = cv2.dilate(mask.astype(np.uint8), kernel).astype(bool) & ~mask
     around = window[ring]
     valid = around > 0
     if not valid.any():
-        return False
-    in_front = around[valid] < np.percentile(inside, 5) - margin
-    return bool(in_front.mean() >= min_fraction)
+        return 0.0
+    return float((around[valid] < np.percentile(inside, 5) - margin).mean())
+
+
+def is_occluded(region: Region, depth: np.ndarray, ring_pixels: int = 2, margin: float = 0.02,
+                min_fraction: float = 0.05) -> bool:
+    """Whether something in front hides part of the region: at least ``min_fraction`` of the pixels just
+    outside its outline are closer to the camera than the region's nearest points (minus ``margin``),
+    :func:`occluded_fraction`.
+
+    An occluded object, like one cut by the image border, shows less than its size, so neither its height
+    nor the size check can be trusted.
+    """
+    return occluded_fraction(region, depth, ring_pixels, margin) >= min_fraction
+
+
+def border_cut(region: Region) -> float:
+    """How much of the region the image border cuts off: its pixels on the outermost rows and columns of
+    the frame over the square root of its area (0 when whole; about 1 when a square region is cut along one
+    side)."""
+    mask = region.mask
+    on_border = mask[0, :].sum() + mask[-1, :].sum() + mask[1:-1, 0].sum() + mask[1:-1, -1].sum()
+    return float(on_border / np.sqrt(max(region.area, 1)))
 
 
 def split_region_by_depth(region: Region, depth: np.ndarray, intrinsics: CameraIntrinsics,
@@ -382,7 +398,8 @@ def features_of_region(region: Region, hsv: np.ndarray, depth: np.ndarray, intri
     if len(cloud.points) < 3:
         return None
     return region_features(hsv[cloud.rows, cloud.cols], region.mask[cloud.rows, cloud.cols], cloud.points,
-                           _unit(np.asarray(up, dtype=float)), intrinsics.fx)
+                           _unit(np.asarray(up, dtype=float)), intrinsics.fx,
+                           occluded_fraction=occluded_fraction(region, depth), border_cut=border_cut(region))
 
 
 def region_training_samples(bgr: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics,

@@ -8,6 +8,11 @@ vector* of the region (:func:`region_features`, shared by training and inference
 * the mean and spread of saturation and value,
 * its size in metres from the depth (height along up, width, length along the main axis, the three PCA
   standard deviations, the visible area), its elongation, the pixel bounding-box aspect and fill ratio,
+* how *partial* the view of it is (feature version 2): the fraction of the pixels just around its outline
+  that are closer to the camera (something in front hides part of it) and the length of its outline cut by
+  the image border relative to its size. A half-hidden orange ball or a border-cut yellow box shows a
+  size and outline that a whole drink or pringles can could also show; knowing the view is partial lets
+  the network weigh those cues less and stop taking such regions for targets,
 
 and a one-hidden-layer perceptron maps it to class probabilities:
 
@@ -36,19 +41,23 @@ import numpy as np
 from servicebot.skills.shape_analysis import analyze_shape
 
 HUE_BINS = 18
-FEATURE_VERSION = 1
+FEATURE_VERSION = 2
 #: Names of the entries of a feature vector, in order.
 FEATURE_NAMES = tuple([f"hue_{i}" for i in range(HUE_BINS)] + [
     "saturation_mean", "saturation_std", "value_mean", "value_std",
     "height_m", "width_m", "length_m", "pca_std1_m", "pca_std2_m", "pca_std3_m", "visible_area_m2",
-    "elongation", "bbox_aspect", "bbox_fill"])
+    "elongation", "bbox_aspect", "bbox_fill", "occluded_fraction", "border_cut"])
 FEATURE_COUNT = len(FEATURE_NAMES)
 
 
 def region_features(hsv: np.ndarray, mask: np.ndarray, points: np.ndarray, up: np.ndarray,
-                    focal_px: float) -> np.ndarray:
+                    focal_px: float, occluded_fraction: float = 0.0, border_cut: float = 0.0) -> np.ndarray:
     """The feature vector of one region: its HSV pixels under ``mask``, its 3D ``points`` (N >= 3, camera
-    frame), the ``up`` direction in that frame and the camera focal length in pixels (for metric area)."""
+    frame), the ``up`` direction in that frame and the camera focal length in pixels (for metric area).
+
+    ``occluded_fraction`` (0-1) and ``border_cut`` (border pixels of the region / sqrt(its area)) say how
+    much of it is hidden or cut off; :func:`~servicebot.skills.object_detection.features_of_region`
+    measures them on the full frame (a crop of it cannot tell)."""
     mask = np.asarray(mask, dtype=bool)
     pixels = hsv[mask].astype(float)
     if len(pixels) == 0 or len(points) < 3:
@@ -64,7 +73,8 @@ def region_features(hsv: np.ndarray, mask: np.ndarray, points: np.ndarray, up: n
     bbox_h, bbox_w = rows.max() - rows.min() + 1, cols.max() - cols.min() + 1
     return np.concatenate([hue_hist, [sat.mean(), sat.std(), val.mean(), val.std(),
                                       shape.height, shape.width, shape.length, *stds, visible_area,
-                                      min(shape.elongation, 10.0), bbox_h / bbox_w, mask.sum() / (bbox_h * bbox_w)]])
+                                      min(shape.elongation, 10.0), bbox_h / bbox_w, mask.sum() / (bbox_h * bbox_w),
+                                      occluded_fraction, min(border_cut, 4.0)]])
 
 
 @dataclass
@@ -126,6 +136,9 @@ class Recognizer:
     feature_mean: np.ndarray
     feature_std: np.ndarray
     params: Parameters
+    #: The probability from which a region counts as its best class (the operating point chosen on held-out
+    #: training data, when training chose one), or None.
+    min_confidence: float | None = None
 
     def probabilities(self, features: np.ndarray) -> np.ndarray:
         """Class probabilities (N, C) of raw feature vectors (N, F) or (F,)."""
@@ -145,8 +158,9 @@ class Recognizer:
         return float(np.mean(np.asarray(self.predict(features)) == np.asarray(labels)))
 
     def save(self, path: str | Path) -> None:
+        extra = {} if self.min_confidence is None else {"min_confidence": self.min_confidence}
         np.savez(path, classes=np.array(self.classes), feature_mean=self.feature_mean,
-                 feature_std=self.feature_std, feature_version=FEATURE_VERSION, **self.params.as_dict())
+                 feature_std=self.feature_std, feature_version=FEATURE_VERSION, **extra, **self.params.as_dict())
 
     @classmethod
     def load(cls, path: str | Path) -> "Recognizer":
@@ -155,7 +169,9 @@ class Recognizer:
                 raise ValueError(f"{path}: weights made for feature version {int(data['feature_version'])}, "
                                  f"this code computes version {FEATURE_VERSION}; retrain the recognizer")
             params = Parameters(data["W1"], data["b1"], data["W2"], data["b2"])
-            return cls(tuple(str(c) for c in data["classes"]), data["feature_mean"], data["feature_std"], params)
+            min_confidence = float(data["min_confidence"]) if "min_confidence" in data else None
+            return cls(tuple(str(c) for c in data["classes"]), data["feature_mean"], data["feature_std"], params,
+                       min_confidence)
 
 
 @dataclass(frozen=True)

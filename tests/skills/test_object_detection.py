@@ -6,7 +6,10 @@ import pytest
 
 from servicebot.house import ASSETS, load_catalog
 from servicebot.skills.camera import CameraIntrinsics
-from servicebot.skills.object_detection import detect_in_frame, detect_objects, region_training_samples, up_in_camera
+from servicebot.skills.color_segmentation import bgr_to_hsv, segment_color
+from servicebot.skills.object_detection import (border_cut, detect_in_frame, detect_objects, features_of_region,
+                                                occluded_fraction, region_training_samples, up_in_camera)
+from servicebot.skills.recognizer import FEATURE_NAMES
 from servicebot.skills.recognizer import train_recognizer
 
 from synthetic_scene import Cylinder, Sphere, Table, camera_frame_point, look_at, render
@@ -80,6 +83,15 @@ def test_object_at_the_image_border_is_flagged_and_absent_objects_are_not_found(
     assert [d.label for d in detections] == ["drink"]
     assert detections[0].touches_border
     assert np.linalg.norm(detections[0].position - camera_frame_point(T, can.center)) < 0.01
+    (region,) = segment_color(bgr, DRINK.hsv_ranges)
+    # The cut runs the can's whole visible height: its border pixels are about its height in pixels.
+    rows = np.nonzero(region.mask.any(axis=1))[0]
+    assert border_cut(region) == pytest.approx((rows.max() - rows.min() + 1) / np.sqrt(region.area), rel=0.15)
+    features = dict(zip(FEATURE_NAMES, features_of_region(region, bgr_to_hsv(bgr), depth, K, up_of(T))))
+    assert features["border_cut"] > 0.5 and features["occluded_fraction"] == 0.0
+    (whole,) = segment_color(*render(K, look_at((0.0, 0.0, 1.35), (1.0, 0.0, 0.8)), [can], TABLE)[:1],
+                             DRINK.hsv_ranges)
+    assert border_cut(whole) == 0.0
     assert detect_objects(bgr, depth, K, CATALOG, up=up_of(T), names=["pringles", "apple"]) == []
 
 
@@ -136,7 +148,7 @@ def test_can_cut_by_the_bottom_border_still_located_from_its_top():
 
 def test_same_colour_objects_overlapping_in_the_image_are_split_by_depth():
     """An orange ball in front of the drink makes one orange region; depth splits it in two."""
-    from servicebot.skills.color_segmentation import segment_color
+    from servicebot.skills.color_segmentation import bgr_to_hsv, segment_color
     from servicebot.skills.object_detection import split_region_by_depth
 
     can = drink_at(1.0, 0.0)
@@ -173,3 +185,8 @@ def test_drink_half_hidden_behind_a_box_is_occluded_standing_and_located():
     assert np.linalg.norm(det.position - camera_frame_point(T, can.center)) < 0.01
     (clear,) = detect_objects(*render(K, T, [can], TABLE)[:2], K, CATALOG, up=up_of(T))
     assert not clear.occluded
+    # The recognizer's feature: the box covers one side of the can's outline (roughly, well below a half).
+    (region,) = segment_color(bgr, DRINK.hsv_ranges)
+    assert 0.1 < occluded_fraction(region, depth) < 0.6
+    assert occluded_fraction(segment_color(*render(K, T, [can], TABLE)[:1], DRINK.hsv_ranges)[0],
+                             render(K, T, [can], TABLE)[1]) == 0.0

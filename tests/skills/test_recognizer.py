@@ -8,7 +8,7 @@ import pytest
 from servicebot.skills.camera import CameraIntrinsics
 from servicebot.skills.color_segmentation import bgr_to_hsv
 from servicebot.skills.point_cloud import organized_cloud, region_points
-from servicebot.skills.recognizer import (FEATURE_COUNT, Parameters, Recognizer, init_parameters,
+from servicebot.skills.recognizer import (FEATURE_COUNT, FEATURE_NAMES, Parameters, Recognizer, init_parameters,
                                           loss_and_gradients, region_features, train_recognizer)
 
 from synthetic_scene import Cylinder, Sphere, Table, look_at, render
@@ -78,6 +78,10 @@ def test_same_seed_same_network_and_save_load_round_trip(tmp_path):
     loaded = Recognizer.load(path)
     assert loaded.classes == ("a", "b", "c")
     assert np.array_equal(loaded.probabilities(x), a.probabilities(x))
+    assert loaded.min_confidence is None  # no operating point chosen: the caller's default applies
+    a.min_confidence = 0.73
+    a.save(path)
+    assert Recognizer.load(path).min_confidence == 0.73
 
 
 def test_wrong_feature_version_is_refused(tmp_path):
@@ -125,6 +129,8 @@ def test_recognizer_tells_close_colours_and_shapes_apart_on_renders():
         train_x += f
         train_y += l
     assert len(train_x[0]) == FEATURE_COUNT
+    partial = dict(zip(FEATURE_NAMES, train_x[0]))
+    assert partial["occluded_fraction"] == 0.0 and partial["border_cut"] == 0.0  # not measured on a bare mask
     recognizer, history = train_recognizer(np.array(train_x), train_y, hidden=16, epochs=150, seed=0)
     test_x, test_y = [], []
     for seed in range(100, 106):  # fresh views
