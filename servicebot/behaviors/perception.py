@@ -43,7 +43,7 @@ from py_trees.common import Access, Status
 
 from servicebot.behaviors.base import MissionBehaviour, Param
 from servicebot.behaviors.registry import register
-from servicebot.perception import MIN_CONFIDENCE, detect, load_recognizer, target_names
+from servicebot.perception import MIN_CONFIDENCE, detect, load_recognizer, operating_confidence, target_names
 from servicebot.robot_spec import CAMERA
 from servicebot.skills.active_search import ActiveSearch, SearchStep
 from servicebot.skills.head_control import HeadController
@@ -202,7 +202,8 @@ class FindObject(MissionBehaviour):
         "object": Param(str, kind="object", help="the catalog object to find"),
         "place": Param(str, default="", help="a place or a location name; default: where the robot is"),
         "timeout": Param(float, default=120.0, help="sim seconds before giving up"),
-        "min_confidence": Param(float, default=MIN_CONFIDENCE, help="recognizer probability to accept a detection"),
+        "min_confidence": Param((float, type(None)), default=None,
+                                help="recognizer probability to accept a detection (default: its operating point)"),
         "refine": Param(int, default=2, help="views to centre a detection cut by the border or occluded"),
     }
 
@@ -295,13 +296,15 @@ class FindObject(MissionBehaviour):
         self._views += 1
         pose_odom = np.asarray(robot.odometry.pose, dtype=float).copy()
         pose, source = map_pose(self.context)
+        threshold = self.params["min_confidence"]
+        if threshold is None:  # the operating point training chose on held-out views
+            threshold = operating_confidence(self._recognizer)
         detections = detect(image, self.context.house.catalog, self._recognizer, map_pose=pose,
-                            min_confidence=min(self.params["min_confidence"], MIN_CONFIDENCE))
+                            min_confidence=min(threshold, MIN_CONFIDENCE))
         recorder = self.context.services.get("recorder")
         if recorder is not None:
             recorder.log_camera(image.rgb, image.depth)
-        best = next((d for d in detections if d.label == name and d.confidence >= self.params["min_confidence"]),
-                    None)
+        best = next((d for d in detections if d.label == name and d.confidence >= threshold), None)
         if best is not None and (best.touches_border or best.occluded) and self._refinements < self.params["refine"]:
             # Centre it and look again: a cut or hidden region says less about size and centre.
             self._refinements += 1
