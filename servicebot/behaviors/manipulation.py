@@ -56,6 +56,7 @@ LINE_SPEED = 0.3            # rad/s in joint space along Cartesian lines (about 
 SETTLED = 0.03              # rad: an arm this close to its goal has arrived
 HELD_KEY = "manipulation/held"
 RAISE_ABOVE_SURFACE = 0.05  # m: hand this far above a high surface before reaching over it
+HIGH_SURFACE_MARGIN = 0.02  # m: a surface this close below the prepare pose's hand (or above) counts as high
 PLACE_SPEED = 0.4           # rad/s: arm moves with an object in the hand (slower: less swing)
 SETTLE_BEFORE_LOWERING = 0.8  # s
 COMPENSATE_DAMPING = True
@@ -351,7 +352,7 @@ class Grasp(ScriptedBehaviour):
         prepare = np.asarray(PREPARE_POSE[side], dtype=float)
         yield from self.move(arms, side, arms.move_to(side, prepare), "raising the arm")
         here = prepare
-        if ik.chain.fk(prepare)[2, 3] < surface + RAISE_ABOVE_SURFACE:
+        if ik.chain.fk(prepare)[2, 3] < surface + HIGH_SURFACE_MARGIN:
             # A surface above the prepare pose's hand (the kitchen counter): lift the hand above it while
             # it is still behind the surface's edge, or the forward reach drives the hand into that edge.
             try:
