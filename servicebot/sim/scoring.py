@@ -113,7 +113,8 @@ class Scorer:
         at_rest = np.linalg.norm(lin) < 0.02 and np.linalg.norm(ang) < 0.2
         height_ok = abs(pos[2] - (surface.height + self.house.catalog[object].height / 2)) < 0.02
         area_ok = bool(surface.area.contains(pos[:2], within_m))
-        upright = self.truth.object_upright(object)
+        # A ball has no "upright"; everything else must stand as it stood.
+        upright = self.house.catalog[object].shape == "sphere" or self.truth.object_upright(object)
         ok = at_rest and height_ok and area_ok and upright and self.held_by(object) is None
         return ok, (f"{object} at ({pos[0]:.2f}, {pos[1]:.2f}, {pos[2]:.2f}); on {place}: {area_ok and height_ok}, "
                     f"at rest: {at_rest}, upright: {upright}")
@@ -144,4 +145,5 @@ class Scorer:
 
     def _check_no_wall_collisions(self):
         walls = [c for c in self.world.collision_log if c.other == "wall"]
-        return not walls, f"{len(walls)} wall collisions"
+        where = ", ".join(f"{c.robot_link} at {c.stamp:.1f} s" for c in walls[:3])
+        return not walls, f"{len(walls)} wall collisions" + (f" ({where})" if walls else "")
