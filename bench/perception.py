@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -40,6 +41,9 @@ from servicebot.perception import (CLUTTER, NONE_LABEL, detect, load_recognizer,
 from servicebot.skills.color_segmentation import segment_catalog, split_wrapping_range
 from servicebot.skills.object_detection import region_cloud
 from servicebot.skills.point_cloud import organized_cloud, transform_points
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import median_ms  # noqa: E402
 
 SEED = 2000
 MATCH_M = 0.03
@@ -75,16 +79,6 @@ def ours_segmentation_centroid(bgr, depth, intrinsics, catalog):
     for name, regions in segment_catalog(bgr, catalog, min_area=40).items():
         out[name] = [region_cloud(r, depth, intrinsics).points.mean(axis=0) for r in regions]
     return out
-
-
-def median_ms(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return float(np.median(times))
 
 
 def score(views, world_ids, catalog, recognizer) -> dict:

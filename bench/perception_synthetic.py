@@ -36,6 +36,9 @@ from servicebot.skills.color_segmentation import segment_catalog, split_wrapping
 from servicebot.skills.object_detection import detect_objects, region_cloud, region_training_samples, up_in_camera
 from servicebot.skills.recognizer import train_recognizer
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import median_ms  # noqa: E402
+
 _SCENE = Path(__file__).resolve().parents[1] / "tests" / "skills" / "synthetic_scene.py"
 _spec = importlib.util.spec_from_file_location("servicebot_synthetic_scene", _SCENE)
 scene = importlib.util.module_from_spec(_spec)
@@ -112,16 +115,6 @@ def course_segmentation(bgr: np.ndarray, catalog) -> dict[str, tuple[float, floa
         nonzero = cv2.findNonZero(mask)
         out[name] = None if nonzero is None else tuple(nonzero.reshape(-1, 2).mean(axis=0))
     return out
-
-
-def median_ms(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return float(np.median(times))
 
 
 def evaluate(views, recognizer=None):
