@@ -38,11 +38,12 @@ import numpy as np
 from servicebot.house import load_house
 from servicebot.perception import (CLUTTER, NONE_LABEL, detect, load_recognizer, operating_confidence, target_catalog,
                                    view_samples)
-from servicebot.skills.color_segmentation import segment_catalog, split_wrapping_range
+from servicebot.skills.color_segmentation import segment_catalog
 from servicebot.skills.object_detection import region_cloud
 from servicebot.skills.point_cloud import organized_cloud, transform_points
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _course import course_mask  # noqa: E402
 from _timing import median_ms  # noqa: E402
 
 SEED = 2000
@@ -52,16 +53,10 @@ MIN_VISIBLE_PX = 150
 
 def course_recipe(bgr, depth, intrinsics, catalog):
     """The course's per-object recipe, with the 3D centroid of the whole frame's cloud under the mask."""
-    kernel = np.ones((3, 3), np.uint8)
     out = {}
     cloud = None
     for name, entry in catalog.items():
-        hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
-        mask = np.zeros(bgr.shape[:2], np.uint8)
-        for r in entry.hsv_ranges:
-            for lo, hi in split_wrapping_range(r):
-                mask |= cv2.inRange(hsv, np.array(lo, np.uint8), np.array(hi, np.uint8))
-        mask = cv2.dilate(cv2.erode(mask, kernel), kernel)
+        mask = course_mask(bgr, entry)
         nonzero = cv2.findNonZero(mask)
         if nonzero is None:
             out[name] = None

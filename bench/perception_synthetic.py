@@ -32,11 +32,12 @@ import numpy as np
 
 from servicebot.house import ASSETS, load_catalog
 from servicebot.skills.camera import CameraIntrinsics
-from servicebot.skills.color_segmentation import segment_catalog, split_wrapping_range
+from servicebot.skills.color_segmentation import segment_catalog
 from servicebot.skills.object_detection import detect_objects, region_cloud, region_training_samples, up_in_camera
 from servicebot.skills.recognizer import train_recognizer
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _course import course_mask  # noqa: E402
 from _timing import median_ms  # noqa: E402
 
 _SCENE = Path(__file__).resolve().parents[1] / "tests" / "skills" / "synthetic_scene.py"
@@ -103,16 +104,9 @@ def make_view(seed: int):
 
 def course_segmentation(bgr: np.ndarray, catalog) -> dict[str, tuple[float, float] | None]:
     """The course's recipe object by object: cvtColor, inRange, erode, dilate, findNonZero + mean."""
-    kernel = np.ones((3, 3), np.uint8)
     out = {}
     for name, entry in catalog.items():
-        hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
-        mask = np.zeros(bgr.shape[:2], np.uint8)
-        for r in entry.hsv_ranges:
-            for lo, hi in split_wrapping_range(r):
-                mask |= cv2.inRange(hsv, np.array(lo, np.uint8), np.array(hi, np.uint8))
-        mask = cv2.dilate(cv2.erode(mask, kernel), kernel)
-        nonzero = cv2.findNonZero(mask)
+        nonzero = cv2.findNonZero(course_mask(bgr, entry))
         out[name] = None if nonzero is None else tuple(nonzero.reshape(-1, 2).mean(axis=0))
     return out
 
