@@ -88,16 +88,21 @@ def _heuristic(code: int, r: int, c: int, goal_r: int, goal_c: int) -> float:
 
 
 @numba.njit(cache=True)
-def _heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
-    """Add (key, item) to the binary min-heap in keys[:size], items[:size]; returns the new size."""
-    i = size
-    while i > 0:  # sift up: move parents with a larger key down until the new key fits
+def _sift_up(keys: np.ndarray, items: np.ndarray, i: int, key: float, item: int) -> None:
+    """Put (key, item) at hole ``i``, moving parents with a larger key down until the key fits."""
+    while i > 0:
         parent = (i - 1) // 2
         if keys[parent] <= key:
             break
         keys[i], items[i] = keys[parent], items[parent]
         i = parent
     keys[i], items[i] = key, item
+
+
+@numba.njit(cache=True)
+def _heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
+    """Add (key, item) to the binary min-heap in keys[:size], items[:size]; returns the new size."""
+    _sift_up(keys, items, size, key, item)
     return size + 1
 
 
@@ -120,13 +125,7 @@ def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> int:
     if child < size:  # a last, single child
         keys[i], items[i] = keys[child], items[child]
         i = child
-    while i > 0:
-        parent = (i - 1) // 2
-        if keys[parent] <= key:
-            break
-        keys[i], items[i] = keys[parent], items[parent]
-        i = parent
-    keys[i], items[i] = key, item
+    _sift_up(keys, items, i, key, item)
     return top
 
 
