@@ -58,7 +58,9 @@ def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
     if robot is not None:
         value = robot.raw("start", None)
         if isinstance(value, str):
-            start = house.location(value).pose if value in house.locations else _bad_location(robot, value, house)
+            if value not in house.locations:
+                raise robot.error(f"no location named '{value}'; known: {', '.join(house.locations)}", "start")
+            start = house.locations[value].pose
         elif value is not None:
             xyyaw = robot.vector("start", 3, hint="[x, y, yaw_deg] or a location name")
             start = (xyyaw[0], xyyaw[1], math.radians(xyyaw[2]))
@@ -145,10 +147,6 @@ def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
                     {n: f"{house.file}: locations.{n}" for n in changed.locations})
     _check_start(changed, true_start, path)
     return Scenario(changed, seed, noise, path, true_start, mission)
-
-
-def _bad_location(section: Section, value: str, house: House):
-    raise section.error(f"no location named '{value}'; known: {', '.join(house.locations)}", "start")
 
 
 def _check_start(house: House, start: tuple[float, float, float], path: Path) -> None:

@@ -17,7 +17,6 @@ mission's ``voice_input`` service.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from servicebot.commands.sim import add_world_arguments, load_world_input

@@ -153,7 +153,7 @@ def print_summary(summary: dict, as_json: bool) -> None:
     cam = summary["camera"]
     print(f"  camera    {cam['size'][0]}x{cam['size'][1]} ({cam['renderer']}), depth at centre "
           f"{cam['depth_centre_m']} m, mean RGB {cam['mean_rgb']} -> {summary['camera_image']}")
-    print(f"  joints    " + ", ".join(f"{k}={v}" for k, v in summary["joints"].items()
+    print("  joints    " + ", ".join(f"{k}={v}" for k, v in summary["joints"].items()
                                       if k.startswith(("head", "la_")) and not k.endswith("grip")))
     print(f"  collisions {summary['collisions']}")
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import os
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +23,7 @@ import pybullet as p
 
 from servicebot.errors import UserError
 from servicebot.house import Box, House, PlacedObject
-from servicebot.messages import Collision, JointState, LaserScan, Odometry, RGBDImage, SensorNoise
+from servicebot.messages import Collision, JointState, LaserScan, Odometry, SensorNoise
 from servicebot.sim.clock import SimClock
 from servicebot.sim.quiet import quiet_c_output
 from servicebot.sim.robot import Robot
@@ -59,7 +59,6 @@ class Readings:
     scan: LaserScan | None = None
     odometry: Odometry | None = None
     joints: JointState | None = None
-    collisions: list[Collision] = field(default_factory=list)
 
 
 class SimWorld:
@@ -291,7 +290,6 @@ class SimWorld:
                 if key not in self._touching:
                     event = Collision(stamp, self.robot.link_names.get(contact[3], str(contact[3])), other,
                                       tuple(contact[5]), contact[9])
-                    self.sensors.collisions.append(event)
                     self.collision_log.append(event)
         self._touching = touching
 
@@ -299,10 +297,6 @@ class SimWorld:
         """Render the head camera now (rendering is costly: callers choose when)."""
         with quiet_c_output():  # the EGL context reports itself on some frames
             return self.camera.capture(self.time, segmentation)
-
-    def add_obstacle(self, box: Box, name: str = "obstacle", color=(0.55, 0.35, 0.2, 1.0)) -> int:
-        """An extra static box the robot's map does not know (scenarios use this)."""
-        return self._static_box(box, color, f"furniture:{name}")
 
     def close(self) -> None:
         self._finalizer()
