@@ -13,9 +13,14 @@ root:
     - find_object: {object: "{object}", place: "{from}"}
     - grasp: {object: "{object}"}
     - say: {text: "I have the {object}"}
-    - carry: {}
-    - back_up: {}
-    - navigate_to: {location: "{to}"}
+    - guard:                    # an object slipping out on the way stops the drive at once
+        name: Carry it there
+        condition: {holding: {}}
+        child:
+          sequence:
+            - carry: {}
+            - back_up: {}
+            - navigate_to: {location: "{to}"}
     - fallback:
         - hand_over: {}
         - place_on: {place: low table}

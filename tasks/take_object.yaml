@@ -22,9 +22,14 @@ root:
             - find_object: {object: "{object}", place: "{from}"}
             - grasp: {object: "{object}"}
     - say: {text: "I have the {object}"}
-    - carry: {}
-    - back_up: {}
-    - navigate_to: {location: "{location}"}
+    - guard:                    # an object slipping out on the way stops the drive at once
+        name: Carry it there
+        condition: {holding: {}}
+        child:
+          sequence:
+            - carry: {}
+            - back_up: {}
+            - navigate_to: {location: "{location}"}
     - fallback:
         name: Put it down or hand it over
         children:
@@ -32,7 +37,7 @@ root:
               name: Put it down
               children:
                 - place_on: {location: "{location}"}
-                - say: {text: "I put the {object} on the {location}"}
+                - say: {text: "I have put the {object} down at the {location}"}
           - sequence:
               name: Hand it over
               children:

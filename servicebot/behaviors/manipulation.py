@@ -1,7 +1,8 @@
 """Manipulation behaviours: grasp an object, put it on a surface, hold it out to a person.
 
 Registered: ``grasp {object, arm: auto|left|right}``, ``place_on {place | location}``, ``hand_over {}``,
-``carry {}`` (tuck the held object in for driving), ``prepare_arms {arm: left|right|both}`` and
+``carry {}`` (tuck the held object in for driving), ``holding {}`` (condition: still in the hand; for a
+``guard`` around the transport), ``prepare_arms {arm: left|right|both}`` and
 ``known_object_pose {object}`` (the stand-in for perception, below).
 
 All three drive the arms through one mission service, ``arms`` (:class:`ArmDriver`, made on first use):
@@ -394,6 +395,8 @@ class PlaceOn(ScriptedBehaviour):
                 raise ManipulationFailure(f"location '{self.params['location']}' faces no surface")
         surface = house.place(place)
         side, name = held["arm"], held["object"]
+        if not still_holding(self.context, held):
+            raise ManipulationFailure(f"the {name} is no longer in the {side} gripper (dropped on the way)")
         robot = self.context.robot
         pose = robot_map_pose(self.context)
         corners = map_to_base(surface.area.corners()[:, :2], pose)
@@ -486,7 +489,7 @@ class HandOver(ScriptedBehaviour):
         except gp.GraspPlanningError as error:
             raise ManipulationFailure(str(error)) from None
         yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "holding the object out")
-        if self.context.robot.joints.as_dict()[GRIPPER_JOINT[side]] < GRIPPER_CLOSED + CONTACT_MARGIN:
+        if not still_holding(self.context, held):
             raise ManipulationFailure(f"the {held['object']} was dropped on the way")
         self.event("held_out", object=held["object"], arm=side)
 
@@ -514,8 +517,36 @@ class Carry(ScriptedBehaviour):
         except gp.GraspPlanningError as error:
             raise ManipulationFailure(str(error)) from None
         yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "tucking the object in", 0.05)
-        if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
+        if not still_holding(self.context, held):
             raise ManipulationFailure(f"the {held['object']} was dropped on the way")
+
+
+def still_holding(context, held: dict) -> bool:
+    """The grasping hand still holds the object: its fingers stalled on it rather than closing fully (the
+    finger joint, no ground truth)."""
+    return context.robot.joints.as_dict()[GRIPPER_JOINT[held["arm"]]] >= GRIPPER_CLOSED + CONTACT_MARGIN
+
+
+@register
+class Holding(MissionBehaviour):
+    """Condition: the object grasped is still in the hand. For a ``guard`` around the transport, so that an
+    object slipping out stops the drive at once; fails (clearing ``manipulation/held``) once the fingers
+    close on nothing."""
+
+    NAME = "holding"
+    PARAMS = {}
+
+    def update(self) -> Status:
+        if not self.blackboard.is_registered(key=HELD_KEY, access=Access.WRITE):
+            self.blackboard.register_key(key=HELD_KEY, access=Access.WRITE)
+        held = self.blackboard.get(HELD_KEY) if self.blackboard.exists(HELD_KEY) else None
+        if not held:
+            return self.fail("holding nothing (grasp first)")
+        if not still_holding(self.context, held):
+            self.blackboard.set(HELD_KEY, None)
+            self.event("dropped", object=held["object"], arm=held["arm"])
+            return self.fail(f"the {held['object']} slipped out of the {held['arm']} gripper")
+        return Status.SUCCESS
 
 
 @register

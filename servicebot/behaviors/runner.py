@@ -141,6 +141,7 @@ class MissionRunner:
                 root.stop(Status.INVALID)
             elif status == Status.FAILURE:
                 failure = context.last_failure or f"{tip_name(root)} failed"
+                self._say_why(context, services)
             checks = scorer.judge(self.expect if self.expect is not None else [], context)
             success = status == Status.SUCCESS and all(c["ok"] for c in checks.values())
             if status == Status.SUCCESS and not success:
@@ -160,6 +161,20 @@ class MissionRunner:
                 if name != "recorder" and hasattr(service, "close"):
                     service.close()
             world.close()
+
+    @staticmethod
+    def _say_why(context: MissionContext, services: dict[str, Any]) -> None:
+        """An aborted mission ends with the robot saying why, unless the failing behaviour already did."""
+        failure = next((e for e in reversed(context.events) if e.kind == "failure"), None)
+        said = next((e for e in reversed(context.events) if e.kind == "say"), None)
+        if failure is None or (said is not None and said.data.get("behaviour") == failure.data.get("behaviour")):
+            return
+        reason = failure.data.get("reason", "something went wrong")
+        text = f"I have to stop: {reason}."
+        context.event("say", behaviour="mission", text=text)
+        speaker = services.get("speaker")
+        if speaker is not None:
+            speaker.say(text)
 
     def _default_services(self, context: MissionContext, run_dir: Path) -> dict[str, Any]:
         """Speaker, command language, gesture watcher, and the microphone when there is one.

@@ -39,14 +39,22 @@ class ScenarioResult:
     wall_time_s: float
     failure: str | None
     cause: str | None
+    report: str | None = None  # the mission's report.json (events, checks), when it ran
 
 
-def scenario_files(directory: Path) -> list[Path]:
-    if not directory.is_dir():
-        raise UserError(f"{directory}: not a folder of scenario files")
-    files = sorted(p for p in directory.glob("*.yaml"))
-    if not files:
-        raise UserError(f"{directory}: no scenario files (*.yaml) in it")
+def scenario_files(paths: Path | Iterable[Path]) -> list[Path]:
+    """The scenario files named: each folder's ``*.yaml`` (sorted) and each file itself, in order."""
+    files: list[Path] = []
+    for path in [paths] if isinstance(paths, Path) else list(paths):
+        if path.is_dir():
+            found = sorted(path.glob("*.yaml"))
+            if not found:
+                raise UserError(f"{path}: no scenario files (*.yaml) in it")
+            files.extend(found)
+        elif path.is_file():
+            files.append(path)
+        else:
+            raise UserError(f"{path}: no such scenario file or folder")
     return files
 
 
@@ -92,7 +100,8 @@ def run_one(path: str) -> ScenarioResult:
         report = MissionRunner(task, scenario, options, mission.get("expect", task.expect)).run()
         ok = report.success if expected == "success" else (not report.success and report.failure is not None)
         return ScenarioResult(file.name, task.name, scenario.seed, ok, report.success, expected, report.sim_time_s,
-                              time.perf_counter() - start, report.failure, failure_cause(report.failure))
+                              time.perf_counter() - start, report.failure, failure_cause(report.failure),
+                              str(options.run_dir / "report.json"))
     except UserError as error:
         # Bad input is a clear, reported abort: right when the scenario expects one (a malformed task file).
         return ScenarioResult(file.name, "", 0, expected == "abort", False, expected, 0.0,

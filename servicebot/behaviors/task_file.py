@@ -20,6 +20,9 @@ Nodes are one-key mappings:
 - ``parallel: {policy: all | one, children: [...]}`` ticks all children together;
 - ``retry: {times: N, child: node}`` tries a failing child up to N times in all;
 - ``timeout: {seconds: S, child: node}`` fails a child still running after S seconds of sim time;
+- ``guard: {condition: node, child: node}`` runs the child while the condition holds, checking the
+  condition before every tick of the child and stopping it when the condition fails (``holding: {}``
+  around the transport: a dropped object stops the drive);
 - ``include: {task: other.yaml, params: {...}}`` inlines another task file (its path relative to this one);
 - any behaviour by name, with its parameters (``say: {text: hi}``, ``go_home: {}``).
 
@@ -44,7 +47,7 @@ from servicebot.behaviors.registry import behaviours
 from servicebot.datafile import load_yaml
 from servicebot.errors import UserError
 
-COMPOSITES = ("sequence", "fallback", "parallel", "retry", "timeout", "include")
+COMPOSITES = ("sequence", "fallback", "parallel", "retry", "timeout", "guard", "include")
 _REFERENCE = re.compile(r"\{([a-z_][a-z0-9_]*)\}")
 
 
@@ -178,6 +181,13 @@ class _TaskReader:
                 raise UserError(f"{at}.{kind}.{number_key}: expected a positive number, got {number!r}")
             child = self.node(body["child"], path, values, stack, f"{where}.{kind}.child", line)
             return Node(kind, {number_key: number}, [child], body.get("name"), at)
+        if kind == "guard":
+            if not isinstance(body, dict) or "condition" not in body or "child" not in body:
+                raise UserError(f"{at}.guard: expected {{condition: node, child: node}}")
+            self._only(body, ("name", "condition", "child"), at, kind)
+            condition = self.node(body["condition"], path, values, stack, f"{where}.guard.condition", line)
+            child = self.node(body["child"], path, values, stack, f"{where}.guard.child", line)
+            return Node(kind, children=[condition, child], name=body.get("name"), where=at)
         if kind == "include":
             if not isinstance(body, dict) or "task" not in body:
                 raise UserError(f"{at}.include: expected {{task: other.yaml, params: {{...}}}}")
@@ -267,6 +277,10 @@ def _build(node: Node, context: MissionContext, top_name: str | None = None) -> 
         policy = (py_trees.common.ParallelPolicy.SuccessOnAll() if node.params["policy"] == "all"
                   else py_trees.common.ParallelPolicy.SuccessOnOne())
         return py_trees.composites.Parallel(name or "Parallel", policy=policy, children=kids)
+    if node.kind == "guard":
+        # A sequence without memory re-checks the condition before every tick of the running child and
+        # stops the child the moment the condition fails (BehaviorTree.CPP's ReactiveSequence).
+        return py_trees.composites.Sequence(name or "Guard", memory=False, children=kids)
     if node.kind == "retry":
         return py_trees.decorators.Retry(name or f"Retry x{node.params['times']}", kids[0], node.params["times"])
     if node.kind == "timeout":

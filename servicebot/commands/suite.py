@@ -57,7 +57,8 @@ def handle_replay(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     scenarios = subparsers.add_parser("scenarios", help="run a folder of seeded scenario files in parallel")
-    scenarios.add_argument("directory", type=Path, help="folder of scenario files (*.yaml)")
+    scenarios.add_argument("directory", type=Path, nargs="+", metavar="DIR",
+                           help="folders of scenario files (*.yaml), or scenario files")
     scenarios.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)")
     scenarios.add_argument("--ray", metavar="ADDRESS", help="run as Ray tasks on a cluster ('auto': find or start one)")
     scenarios.add_argument("--json", action="store_true", help="print the summary as JSON")

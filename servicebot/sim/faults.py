@@ -22,6 +22,7 @@ from servicebot.errors import UserError
 from servicebot.sim.ground_truth import GroundTruth
 
 ACTIONS = ("move_object", "drop_object", "kidnap")
+SLIP_SECONDS = 1.0  # how long a dropped object stays frictionless
 
 
 @dataclass
@@ -40,6 +41,7 @@ class FaultInjector:
         self.world = world
         self.truth = GroundTruth(world)
         self.faults = [self._parse(e, f"{where}: events[{i}]") for i, e in enumerate(events or [])]
+        self._undo: list[tuple[float, Any]] = []  # (sim time, action): the end of a fault that lasts a while
 
     def _parse(self, raw: Any, at: str) -> Fault:
         if not isinstance(raw, dict):
@@ -71,6 +73,9 @@ class FaultInjector:
         """Fire what is due; returns descriptions of the faults fired now."""
         fired = []
         now = self.world.time
+        for due, undo in [u for u in self._undo if now >= u[0]]:
+            self._undo.remove((due, undo))
+            undo()
         for fault in self.faults:
             if fault.fired:
                 continue
@@ -88,8 +93,14 @@ class FaultInjector:
             self.truth.set_robot_pose(float(x), float(y), math.radians(float(yaw)))
             return f"robot kidnapped to ({x}, {y}, {yaw} deg)"
         if fault.action == "drop_object":
-            for side in ("left", "right"):
-                world.robot.set_gripper(side, 0.7)  # both hands slip open; the object falls where it is
+            # A slip, not an opened hand: the object's surface turns frictionless for a moment, so it slides
+            # out between the fingers under its own weight and the fingers close on nothing, as they would
+            # on a wet can. Its friction comes back once it is down.
+            body = world.object_ids[fault.args]
+            friction = p.getDynamicsInfo(body, -1, physicsClientId=c)[1]
+            p.changeDynamics(body, -1, lateralFriction=0.0, physicsClientId=c)
+            self._undo.append((world.time + SLIP_SECONDS, lambda: p.changeDynamics(
+                body, -1, lateralFriction=friction, physicsClientId=c)))
             return f"{fault.args} slipped out of the gripper"
         name, (x, y) = fault.args["object"], fault.args["position"]
         body = world.object_ids[name]

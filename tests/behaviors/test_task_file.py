@@ -149,3 +149,49 @@ def test_param_overrides_must_exist(tmp_path, house):
         load_task(path, house, {"b": 2})
     with pytest.raises(UserError, match="key=value"):
         parse_param_overrides(["novalue"])
+
+
+@register
+class Before(MissionBehaviour):
+    """A test condition: holds while the sim clock is before ``seconds``."""
+
+    NAME = "before"
+    PARAMS = {"seconds": Param(float)}
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.context.now < self.params["seconds"] else self.fail("too late")
+
+
+def test_guard_checks_its_condition_every_tick_and_stops_the_child(tmp_path, house):
+    # The condition holds until t = 0.35 s (ticks at 0, 0.1, 0.2, 0.3), then fails: the child, running for
+    # ever, must be stopped at the fifth tick and the guard fail; while the condition holds, the child's
+    # own result comes through.
+    for child, expected, ticks in (("R", Status.FAILURE, 5), ("RRS", Status.SUCCESS, 3)):
+        path = write(tmp_path, f"""
+            task: guarded
+            root:
+              guard:
+                condition: {{before: {{seconds: 0.35}}}}
+                child: {{scripted: {{statuses: {child}, name: work}}}}
+            """)
+        clock = Clock()
+        root = load_task(path, house).build(MissionContext(house, clock))
+        tree = py_trees.trees.BehaviourTree(root)
+        n = 0
+        while root.status not in (Status.SUCCESS, Status.FAILURE) and n < 20:
+            tree.tick()
+            n += 1
+            clock.t += 0.1
+        assert root.status == expected and n == ticks
+        work = root.children[1]
+        assert work.status == (Status.INVALID if expected == Status.FAILURE else Status.SUCCESS)
+
+
+def test_guard_needs_a_condition_and_a_child(tmp_path, house):
+    path = write(tmp_path, """
+        task: guarded
+        root:
+          guard: {child: {scripted: {}}}
+        """)
+    with pytest.raises(UserError, match=r"task.yaml:4: root.guard: expected \{condition: node, child: node\}"):
+        load_task(path, house)

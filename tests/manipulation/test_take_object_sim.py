@@ -42,3 +42,23 @@ def test_take_the_pringles_to_the_dining_table_puts_them_upright_on_it():
 
     result = run_one(str(ROOT / "scenarios" / "take_object" / "pringles_to_table.yaml"))
     assert result.ok, result.failure
+
+
+def test_a_drink_slipping_out_on_the_way_stops_the_mission_with_a_spoken_reason(tmp_path):
+    # The fault makes the drink frictionless for a moment while it is carried: it slides out between the
+    # fingers, which then close on nothing. The holding guard must notice within a few ticks, stop the
+    # drive and end the mission with the reason said aloud, long before the kitchen.
+    import json
+
+    from servicebot.behaviors.suite import run_one
+
+    result = run_one(str(ROOT / "scenarios" / "missions" / "object_dropped_in_transport.yaml"))
+    assert result.ok and not result.success
+    assert result.failure in ("Holding: the drink slipped out of the left gripper",
+                              "Holding: the drink slipped out of the right gripper")
+    events = json.loads(Path(result.report).read_text())["events"]
+    fault = next(e["t"] for e in events if e["kind"] == "fault")
+    dropped = next(e["t"] for e in events if e["kind"] == "dropped")
+    assert 0 < dropped - fault < 1.0
+    assert any(e["kind"] == "say" and "slipped out" in e["text"] for e in events if e["t"] >= dropped)
+    assert not any(e["kind"] == "arrived" and e.get("goal") == "kitchen" for e in events)
