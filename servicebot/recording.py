@@ -27,6 +27,9 @@ from servicebot.house import House, occupancy_map
 
 #: rerun-sdk is pinned (pyproject): recordings are promised readable only by the next rerun version.
 JOINT_LOG_PERIOD = 0.2  # s of sim time between joint-state samples
+#: Poses and joint states are sampled every tick but sent in columns (rerun's send_columns) this often:
+#: one call per entity for many rows costs a fraction of one log call per row.
+COLUMN_FLUSH_PERIOD = 2.0  # s of sim time
 
 
 def _z_quaternion(yaw: float) -> list[float]:
@@ -43,6 +46,10 @@ class Recorder:
         self._last_tree = ""
         self._last_joints = -1.0
         self._last_scan = -1.0
+        self._poses: dict[str, tuple[list[int], list[list[float]]]] = {}  # entity -> (colour, rows t, x, y, yaw)
+        self._joint_rows: list[tuple[float, np.ndarray]] = []
+        self._joint_names: list[str] = []
+        self._last_flush = 0.0
         self._log_house(house)
 
     def _time(self, t: float | None = None) -> None:
@@ -90,14 +97,37 @@ class Recorder:
         if t - self._last_joints >= JOINT_LOG_PERIOD:
             self._last_joints = t
             joints = self.world.robot.joint_state(t)
-            for name, q in zip(joints.names, joints.position):
-                self.stream.log(f"joints/{name}", rr.Scalars(float(q)))
+            self._joint_names = list(joints.names)
+            self._joint_rows.append((t, np.array(joints.position, dtype=float)))
+        if t - self._last_flush >= COLUMN_FLUSH_PERIOD:
+            self.flush_columns()
 
     def log_pose(self, entity: str, pose: np.ndarray, color: list[int]) -> None:
-        x, y, yaw = (float(v) for v in pose[:3])
-        self.stream.log(entity, rr.Arrows3D(origins=[[x, y, 0.05]], vectors=[[0.4 * math.cos(yaw),
-                                                                             0.4 * math.sin(yaw), 0.0]],
-                                            colors=[color]))
+        """A pose arrow (sent with the next column flush)."""
+        rows = self._poses.setdefault(entity, (color, []))[1]
+        rows.append([self.world.time, *(float(v) for v in pose[:3])])
+
+    def flush_columns(self) -> None:
+        """Send the sampled poses and joint states, one column batch per entity."""
+        self._last_flush = self.world.time
+        for entity, (color, rows) in self._poses.items():
+            if not rows:
+                continue
+            data = np.asarray(rows)
+            yaw = data[:, 3]
+            origins = np.c_[data[:, 1:3], np.full(len(data), 0.05)]
+            vectors = np.c_[0.4 * np.cos(yaw), 0.4 * np.sin(yaw), np.zeros(len(data))]
+            self.stream.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=data[:, 0])],
+                                     columns=rr.Arrows3D.columns(origins=origins, vectors=vectors,
+                                                                 colors=[color] * len(data)))
+            rows.clear()
+        if self._joint_rows:
+            times = [t for t, _ in self._joint_rows]
+            values = np.array([q for _, q in self._joint_rows])
+            for i, name in enumerate(self._joint_names):
+                self.stream.send_columns(f"joints/{name}", indexes=[rr.TimeColumn("sim_time", duration=times)],
+                                         columns=rr.Scalars.columns(scalars=values[:, i]))
+            self._joint_rows.clear()
 
     # --- what behaviours and skills report ----------------------------------------------------------
     def log_event(self, event: Any) -> None:
@@ -139,5 +169,6 @@ class Recorder:
         self.stream.log("gripper/contacts", rr.TextLog(", ".join(contacts) or "none"))
 
     def close(self) -> None:
+        self.flush_columns()
         self.stream.flush()
         self.stream.disconnect()

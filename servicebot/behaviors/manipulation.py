@@ -79,6 +79,7 @@ class ArmDriver:
         self.ik = {side: NewtonRaphsonIK(chain, seed=0) for side, chain in self.chains.items()}
         self.gains = ComputedTorqueGains.from_yaml()
         self.controllers: dict[str, ArmController] = {}
+        self._state_index: dict[str, list[int]] | None = None  # arm joints' places in the joint state
         self._remove = robot.on_physics_step(self._step)
 
     def close(self) -> None:
@@ -135,10 +136,13 @@ class ArmDriver:
         if not self.controllers:
             return
         state = self.robot.joints
-        index = {n: i for i, n in enumerate(state.names)}
+        if self._state_index is None:
+            index = {n: i for i, n in enumerate(state.names)}
+            self._state_index = {side: [index[n] for n in ARM_JOINTS[side]] for side in ARM_JOINTS}
+        model = self.robot.arms_dynamics(tuple(self.controllers))
         for side, ctrl in self.controllers.items():
-            idx = [index[n] for n in ARM_JOINTS[side]]
-            gravity, mass = self.robot.arm_dynamics(side)
+            idx = self._state_index[side]
+            gravity, mass = model[side]
             tau = ctrl.update(self.robot.time, state.position[idx], state.velocity[idx], gravity, mass)
             self.robot.arm_torques(side, tau)
 

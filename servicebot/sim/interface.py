@@ -76,6 +76,10 @@ class RobotInterface:
         """(G(q), M(q)) of one arm: gravity torques (7,) and mass-matrix block (7, 7) from the robot's model."""
         return self._world.robot.arm_dynamics(side)
 
+    def arms_dynamics(self, sides) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """:meth:`arm_dynamics` of several arms at once (one model evaluation)."""
+        return self._world.robot.arms_dynamics(sides)
+
     def gripper(self, side: str, opening: float, force: float = 2.0) -> None:
         self._world.robot.set_gripper(side, opening, force)
 

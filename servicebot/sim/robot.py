@@ -45,6 +45,8 @@ class Robot:
         self.link_names = {i: n for n, i in self.link_index.items()}
         self.dof_names = [n for g in GROUPS.values() for n in g]
         self.movable = [n for n in self.joint_index]  # incl. mimic fingers
+        self._movable_indices = [self.joint_index[n] for n in self.movable]
+        self._arm_model_index = {side: [self.movable.index(n) for n in ARM_JOINTS[side]] for side in ARM_JOINTS}
         self._arm_mode = {"left": "position", "right": "position"}
         self._arm_torque = {"left": np.zeros(7), "right": np.zeros(7)}
         self._cmd = np.zeros(2)  # commanded (v, w)
@@ -170,14 +172,20 @@ class Robot:
         """(G(q), M(q)) of one arm from one read of the joint states: the gravity torques (7,) that hold it
         still (PyBullet inverse dynamics at zero velocity and acceleration) and its (7, 7) block of the
         joint-space mass matrix. Both come from the robot's own model (its URDF), not from the world."""
-        q = [s[0] for s in p.getJointStates(self.body, [self.joint_index[n] for n in self.movable],
-                                            physicsClientId=self.client)]
+        return self.arms_dynamics((side,))[side]
+
+    def arms_dynamics(self, sides) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """:meth:`arm_dynamics` of several arms from one read and one model evaluation (both arms of the
+        240 Hz control loop cost one inverse dynamics and one mass matrix, not two)."""
+        q = [s[0] for s in p.getJointStates(self.body, self._movable_indices, physicsClientId=self.client)]
         zeros = [0.0] * len(q)
-        tau = p.calculateInverseDynamics(self.body, q, zeros, zeros, physicsClientId=self.client)
+        tau = np.array(p.calculateInverseDynamics(self.body, q, zeros, zeros, physicsClientId=self.client))
         mass = np.array(p.calculateMassMatrix(self.body, q, physicsClientId=self.client))
-        pos = {n: i for i, n in enumerate(self.movable)}
-        idx = [pos[n] for n in ARM_JOINTS[side]]
-        return np.array([tau[i] for i in idx]), mass[np.ix_(idx, idx)]
+        out = {}
+        for side in sides:
+            idx = self._arm_model_index[side]
+            out[side] = (tau[idx], mass[np.ix_(idx, idx)])
+        return out
 
     def gravity_torques(self, side: str) -> np.ndarray:
         """Torques that hold the arm still against gravity at its current pose."""

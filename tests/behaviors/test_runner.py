@@ -49,6 +49,13 @@ def test_small_mission_runs_records_and_scores(tmp_path, house):
                      "/speech/out", "/joints/la_1"):
         assert expected in paths, (expected, sorted(paths))
     assert start is not None
+    # Poses are sent in column batches: every tick's sample must still be there, in time order.
+    from rerun.chunk import RrdReader
+
+    truth = [c.to_record_batch() for c in RrdReader(str(report.recording)).stream().to_chunks()
+             if c.entity_path == "/world/robot/truth"]
+    times = [t for batch in truth for t in batch.column("sim_time").cast("int64").to_pylist()]
+    assert len(times) >= 0.95 * report.sim_time_s / 0.05 and times == sorted(times)
 
 
 def test_time_limit_is_a_reported_failure(tmp_path, house):
