@@ -131,7 +131,7 @@ def run_suite(files: Iterable[Path], jobs: int = 1, progress: Callable[[int, int
     start = time.perf_counter()
     results: list[ScenarioResult] = []
     if ray_address is not None:
-        results = _run_ray(files, ray_address, progress)
+        results, jobs = _run_ray(files, ray_address, progress)
     elif jobs <= 1:
         for path in files:
             results.append(run_one(path))
@@ -145,31 +145,41 @@ def run_suite(files: Iterable[Path], jobs: int = 1, progress: Callable[[int, int
                 if progress:
                     progress(len(results), len(files), result)
     results.sort(key=lambda r: r.scenario)
-    return summarize(results, time.perf_counter() - start, jobs if ray_address is None else 0)
+    return summarize(results, time.perf_counter() - start, jobs)
 
 
-def _run_ray(files: list[str], address: str, progress) -> list[ScenarioResult]:
+def _run_ray(files: list[str], address: str, progress) -> tuple[list[ScenarioResult], int]:
+    """The scenarios as Ray tasks (one CPU each) on the cluster at ``address`` ('auto': the running cluster,
+    else a local instance); returns the results and the cluster's CPU count."""
     try:
         import ray
     except ImportError:
         raise UserError("--ray needs Ray: install the extra with `.venv/bin/pip install 'servicebot[ray]'`") from None
-    options = dict(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
-    if address == "auto":
-        try:  # a running cluster if there is one, else a local instance
-            ray.init(address="auto", **options)
-        except (ConnectionError, RuntimeError):
-            ray.init(**options)
-    else:
-        ray.init(address=address, **options)
-    remote = ray.remote(run_one)
-    pending = [remote.remote(f) for f in files]
-    results = []
-    while pending:
-        done, pending = ray.wait(pending, num_returns=1)
-        results.append(ray.get(done[0]))
-        if progress:
-            progress(len(results), len(files), results[-1])
-    return results
+    options = dict(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False, logging_level="warning")
+    try:
+        if address == "auto":
+            try:  # a running cluster if there is one, else a local instance
+                ray.init(address="auto", **options)
+            except (ConnectionError, RuntimeError):
+                ray.init(**options)
+        else:
+            ray.init(address=address, **options)
+    except (ConnectionError, RuntimeError, ValueError) as error:
+        raise UserError(f"--ray {address}: cannot reach a Ray cluster there ({error}); start one with "
+                        f"`ray start --head` or use --ray auto for a local instance") from None
+    try:
+        cpus = int(ray.cluster_resources().get("CPU", 0))
+        remote = ray.remote(num_cpus=1)(run_one)
+        pending = [remote.remote(f) for f in files]
+        results = []
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            results.append(ray.get(done[0]))
+            if progress:
+                progress(len(results), len(files), results[-1])
+        return results, cpus
+    finally:
+        ray.shutdown()
 
 
 def print_progress(done: int, total: int, result: ScenarioResult) -> None:

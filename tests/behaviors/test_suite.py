@@ -8,17 +8,37 @@ from servicebot.behaviors.suite import run_suite
 pytestmark = pytest.mark.sim
 
 
-def test_suite_runs_in_parallel_and_groups_failures(tmp_path):
+def write_suite(tmp_path):
     (tmp_path / "task.yaml").write_text("task: backup\nparams: {distance: 0.4}\nroot: {back_up: {distance: '{distance}'}}\n")
     (tmp_path / "s1.yaml").write_text("task: task.yaml\nseed: 1\ntime_limit: 20\nexpect: [{no_wall_collisions: {}}]\n")
     # Backing into the wall behind: the mission must end in a clear abort, which this scenario expects.
     (tmp_path / "s2.yaml").write_text("task: task.yaml\nseed: 2\nrobot: {start: [0.4, 7.0, 0]}\n"
                                       "params: {distance: 1.0}\noutcome: abort\ntime_limit: 20\n")
     (tmp_path / "s3.yaml").write_text("task: task.yaml\nseeed: 3\n")  # malformed
-    summary = run_suite(sorted(tmp_path.glob("s*.yaml")), jobs=2)
+    return sorted(tmp_path.glob("s*.yaml"))
+
+
+def check_summary(summary):
     by_name = {r["scenario"]: r for r in summary["results"]}
     assert by_name["s1.yaml"]["ok"] and by_name["s1.yaml"]["success"]
     assert by_name["s2.yaml"]["ok"] and not by_name["s2.yaml"]["success"] and by_name["s2.yaml"]["failure"]
     assert not by_name["s3.yaml"]["ok"] and "unknown key 'seeed'" in by_name["s3.yaml"]["failure"]
     assert summary["failures_by_cause"] == {"bad input": 1}
     assert summary["scenarios"] == 3 and summary["success_rate"] == pytest.approx(2 / 3, abs=1e-3)
+
+
+def test_suite_runs_in_parallel_and_groups_failures(tmp_path):
+    summary = run_suite(write_suite(tmp_path), jobs=2)
+    check_summary(summary)
+    assert summary["jobs"] == 2
+
+
+def test_suite_runs_as_ray_tasks_on_a_local_instance(tmp_path, monkeypatch):
+    import ray  # noqa: F401 - the test extra installs it; users get it with servicebot[ray]
+    monkeypatch.setenv("RAY_ADDRESS", "")  # never join a cluster the machine may have: start a local one
+    files = write_suite(tmp_path)
+    monkeypatch.chdir(tmp_path)  # the workers' run folders go here, not into the checkout
+    summary = run_suite(files, ray_address="auto")
+    check_summary(summary)
+    assert summary["jobs"] >= 1  # the local instance's CPUs
+    assert all(r["report"] is None or (tmp_path / r["report"]).is_file() for r in summary["results"])
