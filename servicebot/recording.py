@@ -6,8 +6,10 @@ Everything goes on the ``sim_time`` timeline:
 - ``world/robot/truth`` and ``world/robot/estimate``: the true pose against the robot's estimate
 - ``world/scan``: laser hits placed with the estimated pose; ``world/particles`` when a filter runs
 - ``world/path/planned`` and ``world/path/smoothed``, ``world/objects/<name>`` detections
-- ``camera/rgb``, ``camera/depth``, ``camera/segmentation`` for the frames perception looked at
-- ``joints/<name>`` scalars, ``tree``: the behaviour tree with each node's status at each tick
+- ``camera/rgb``, ``camera/depth`` for the frames perception looked at, with perception's segmentation
+  (``camera/rgb/segmentation``) and labelled boxes (``camera/rgb/detections``) over the image
+- ``joints/<name>`` scalars, ``gripper/contacts``: what each hand touches (a line when it changes)
+- ``tree``: the behaviour tree with each node's status at each tick
 - ``speech/out`` and ``speech/in`` as text, ``events`` as a text log
 
 The recorder is tooling, like the scorer: it may show ground truth next to the robot's belief, and it
@@ -50,6 +52,8 @@ class Recorder:
         self._joint_rows: list[tuple[float, np.ndarray]] = []
         self._joint_names: list[str] = []
         self._last_flush = 0.0
+        self._last_contacts: dict[str, list[str]] | None = None
+        self._class_names: list[str] = []
         self._log_house(house)
 
     def _time(self, t: float | None = None) -> None:
@@ -99,6 +103,10 @@ class Recorder:
             joints = self.world.robot.joint_state(t)
             self._joint_names = list(joints.names)
             self._joint_rows.append((t, np.array(joints.position, dtype=float)))
+            contacts = self.world.gripper_contacts()
+            if contacts != self._last_contacts:  # a text line when a hand starts or stops touching something
+                self._last_contacts = contacts
+                self.log_contacts([f"{side}: {', '.join(names)}" for side, names in contacts.items() if names])
         if t - self._last_flush >= COLUMN_FLUSH_PERIOD:
             self.flush_columns()
 
@@ -151,13 +159,26 @@ class Recorder:
         self.stream.log("world/particles", rr.Points3D(np.c_[p[:, :2], np.full(len(p), 0.01)], radii=0.015,
                                                        colors=[[150, 80, 200]]))
 
-    def log_camera(self, rgb: np.ndarray, depth: np.ndarray | None = None, segmentation: np.ndarray | None = None):
+    def log_camera(self, rgb: np.ndarray, depth: np.ndarray | None = None, segmentation: np.ndarray | None = None,
+                   boxes: list[tuple[tuple[int, int, int, int], str]] | None = None,
+                   class_names: list[str] | None = None) -> None:
+        """A camera frame, with perception's own segmentation (class ids, 0 = nothing) and labelled boxes
+        (x, y, width, height in pixels) drawn over it in the viewer."""
         self._time()
+        if class_names is not None and class_names != self._class_names:
+            self._class_names = list(class_names)
+            self.stream.log("camera", rr.AnnotationContext([(i + 1, name) for i, name in enumerate(class_names)]),
+                            static=True)
         self.stream.log("camera/rgb", rr.Image(rgb))
         if depth is not None:
             self.stream.log("camera/depth", rr.DepthImage(depth, meter=1.0))
         if segmentation is not None:
-            self.stream.log("camera/segmentation", rr.SegmentationImage(segmentation.astype(np.uint16)))
+            self.stream.log("camera/rgb/segmentation", rr.SegmentationImage(segmentation.astype(np.uint16),
+                                                                            opacity=0.5))
+        if boxes is not None:
+            self.stream.log("camera/rgb/detections", rr.Boxes2D(array=[list(b) for b, _ in boxes] or np.zeros((0, 4)),
+                                                                array_format=rr.Box2DFormat.XYWH,
+                                                                labels=[label for _, label in boxes]))
 
     def log_detection(self, name: str, position: np.ndarray) -> None:
         self._time()

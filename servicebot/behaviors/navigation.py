@@ -351,8 +351,9 @@ class NavigateTo(MissionBehaviour):
         for kind, detail in self.navigator.drain_events():
             if kind in ("plan", "replan", "avoid", "approach", "back_out", "failed"):
                 self.event(f"nav_{kind}", detail=detail)
-            if kind == "plan" and recorder is not None and len(self.navigator.path) >= 2:
-                recorder.log_path("plan", self.navigator.path, [40, 120, 230])
+            if kind in ("plan", "replan") and recorder is not None and len(self.navigator.path) >= 2:
+                recorder.log_path("planned", self.navigator.planned_path, [150, 150, 230])
+                recorder.log_path("smoothed", self.navigator.path, [40, 120, 230])
 
 
 @register

@@ -303,7 +303,12 @@ class FindObject(MissionBehaviour):
                             min_confidence=min(threshold, MIN_CONFIDENCE))
         recorder = self.context.services.get("recorder")
         if recorder is not None:
-            recorder.log_camera(image.rgb, image.depth)
+            names = sorted(self.context.house.catalog)
+            segmentation = np.zeros(image.depth.shape[:2], dtype=np.uint16)
+            for d in reversed(detections):  # the most confident drawn last, on top
+                segmentation[d.mask] = names.index(d.label) + 1 if d.label in names else 0
+            recorder.log_camera(image.rgb, image.depth, segmentation,
+                                [(d.bbox, f"{d.label} {d.confidence:.2f}") for d in detections], names)
         best = next((d for d in detections if d.label == name and d.confidence >= threshold), None)
         if best is not None and (best.touches_border or best.occluded) and self._refinements < self.params["refine"]:
             # Centre it and look again: a cut or hidden region says less about size and centre.

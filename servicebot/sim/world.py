@@ -293,6 +293,15 @@ class SimWorld:
                     self.collision_log.append(event)
         self._touching = touching
 
+    def gripper_contacts(self) -> dict[str, list[str]]:
+        """What each gripper's fingers touch now ({"left": ["object:drink"], "right": []}), for the recording."""
+        out: dict[str, set[str]] = {"left": set(), "right": set()}
+        for contact in p.getContactPoints(bodyA=self.robot.body, physicsClientId=self.client):
+            link = self.robot.link_names.get(contact[3], "")
+            if "_finger_" in link and contact[9] > 0.0:
+                out["left" if link.startswith("la_") else "right"].add(self.body_names.get(contact[2], "robot"))
+        return {side: sorted(names) for side, names in out.items()}
+
     def capture(self, segmentation: bool = False):
         """Render the head camera now (rendering is costly: callers choose when)."""
         with quiet_c_output():  # the EGL context reports itself on some frames

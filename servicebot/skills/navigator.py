@@ -130,6 +130,7 @@ class Navigator:
         self.goal: Pose2D | None = None
         self.status, self.reason = IDLE, ""
         self.path = np.zeros((0, 2))
+        self.planned_path = np.zeros((0, 2))
         self.controller: PositionController | None = None
         self.field: PotentialFieldNavigator | None = None
         self.replans = 0  # every re-plan for the current goal
@@ -279,6 +280,7 @@ class Navigator:
         path = result.path.copy()
         path[-1] = target  # the exact point, not its cell centre (it lies in that free cell)
         path = np.vstack([[pose.x, pose.y], path]) if np.hypot(*(path[0] - [pose.x, pose.y])) > 1e-3 else path
+        self.planned_path = path  # the planner's cells, kept for display next to the smoothed path
         smoothed, _ = smooth_path_safe(path, self._inflated)
         if staging is not None:  # the last stretch straight along the goal heading
             smoothed = np.vstack([smoothed, goal])

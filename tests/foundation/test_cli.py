@@ -76,7 +76,15 @@ def test_run_fetch_drink_works(tmp_path):
     report = json.loads(result.stdout)
     assert report["task"] == "fetch_drink"
     assert report["success"] and result.returncode == 0, (report["failure"], result.stderr[-2000:])
-    assert Path(report["recording"]).is_file()
+    # The recording, read back with rerun's own reader, holds every stream a replay shows.
+    from rerun.chunk import RrdReader
+
+    paths = {chunk.entity_path for chunk in RrdReader(report["recording"]).stream().to_chunks()}
+    for stream in ("/world/house", "/map/occupancy", "/world/robot/truth", "/world/robot/estimate", "/world/scan",
+                   "/world/particles", "/world/path/planned", "/world/path/smoothed", "/world/objects/drink",
+                   "/camera/rgb", "/camera/depth", "/camera/rgb/segmentation", "/camera/rgb/detections",
+                   "/joints/la_1", "/gripper/contacts", "/tree", "/speech/out", "/events"):
+        assert stream in paths, (stream, sorted(paths))
 
 
 @pytest.mark.sim
