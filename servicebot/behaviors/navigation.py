@@ -13,8 +13,9 @@ Services (``context.services``), created on first use:
 ``navigate_to`` adds the recoveries Nav2 has around its planner and controller: after a collision
 (the bumper: ``robot.collisions_since``) it stops, backs up, marks what it hit and re-plans; when the
 localizer detects a kidnapping it stops and turns in place until the particle filter has re-localized
-globally, then re-plans; when the navigator fails it clears the obstacle layer and tries again; every
-recovery is bounded (``attempts``) and a failure names its reason.
+globally, then re-plans; when the navigator fails it clears the obstacle layer and tries again; when
+every try failed it asks aloud for the way to be cleared, waits (``ask_for_help`` seconds) and tries
+once more. Every recovery is bounded (``attempts``) and a failure names its reason.
 
 The robot's knowledge of where it starts is the house's ``start`` (a scenario's start noise is applied
 to the simulated robot only, see :class:`servicebot.scenario.Scenario`): ``localize`` starts tracking around it, or around the
@@ -213,7 +214,7 @@ class Localize(MissionBehaviour):
 
 
 # Phases of navigate_to.
-DRIVE, BACK_UP, RELOCALIZE = "drive", "back_up", "relocalize"
+DRIVE, BACK_UP, RELOCALIZE, WAIT_FOR_HELP = "drive", "back_up", "relocalize", "wait_for_help"
 
 
 @register
@@ -223,7 +224,9 @@ class NavigateTo(MissionBehaviour):
     NAME = "navigate_to"
     PARAMS = {"location": Param(str, kind="location", help="where to go"),
               "attempts": Param(int, default=3, help="recoveries of each kind before failing"),
-              "timeout": Param(float, default=240.0, help="sim seconds")}
+              "timeout": Param(float, default=240.0, help="sim seconds"),
+              "ask_for_help": Param(float, default=15.0, help="when stuck, ask aloud for the way to be cleared and "
+                                                              "wait this long (s) before the last try; 0: never")}
 
     def goal_pose(self) -> tuple[float, float, float]:
         return self.context.house.location(self.params["location"]).pose
@@ -247,6 +250,7 @@ class NavigateTo(MissionBehaviour):
         self._last_tick = ctx.now
         self._collision_check = ctx.now
         self.collisions = self.relocalizations = self.retries = 0
+        self._asked_for_help = False
         self._back_start: np.ndarray | None = None
         self._phase_deadline = math.inf
         self.event("navigate", goal=self.goal_label())
@@ -282,6 +286,8 @@ class NavigateTo(MissionBehaviour):
             return self._back_up_step(now)
         if self._phase == RELOCALIZE:
             return self._relocalize_step(now)
+        if self._phase == WAIT_FOR_HELP:
+            return self._wait_for_help_step(now)
         step = self.navigator.step(self.service.estimate, robot.scan, dt, now)
         self._forward_events()
         if step.status == ARRIVED:
@@ -292,6 +298,8 @@ class NavigateTo(MissionBehaviour):
             robot.stop()
             self.retries += 1
             if self.retries > self.params["attempts"]:
+                if self.params["ask_for_help"] > 0 and not self._asked_for_help:
+                    return self._ask_for_help(step.reason, now)
                 return self.fail(f"cannot reach {self.goal_label()}: {step.reason}")
             self.event("recovery", action="clear_and_retry", reason=step.reason)
             self.navigator.clear_marks()  # Nav2's "clear costmap" recovery
@@ -317,6 +325,31 @@ class NavigateTo(MissionBehaviour):
         self._phase = BACK_UP
         self._back_start = np.asarray(self.context.robot.odometry.pose, dtype=float).copy()
         self._phase_deadline = self.context.now + 4.0
+        return Status.RUNNING
+
+    def _ask_for_help(self, reason: str, now: float) -> Status:
+        """Stuck after every recovery: say so, ask for the way to be cleared, wait, then try once more."""
+        self._asked_for_help = True
+        wait = self.params["ask_for_help"]
+        text = (f"I cannot get to the {self.goal_label()}: the way seems blocked. Could someone please clear the "
+                f"way? I will try again in {wait:g} seconds.")
+        self.event("asked_for_help", goal=self.goal_label(), reason=reason)
+        self.event("say", text=text)
+        speaker = self.context.services.get("speaker")
+        if speaker is not None:
+            speaker.say(text)
+        self._phase, self._phase_deadline = WAIT_FOR_HELP, now + wait
+        self._deadline = max(self._deadline, self._phase_deadline + 60.0)  # the wait does not eat the last try
+        return Status.RUNNING
+
+    def _wait_for_help_step(self, now: float) -> Status:
+        self.context.robot.stop()
+        if now < self._phase_deadline:
+            return Status.RUNNING
+        self._phase = DRIVE
+        self.retries = self.params["attempts"]  # one more try, then fail
+        self.navigator.clear_marks()  # what blocked the way may be gone: look again
+        self.navigator.set_goal(self.goal)
         return Status.RUNNING
 
     def _back_up_step(self, now: float) -> Status:

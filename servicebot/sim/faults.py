@@ -7,6 +7,7 @@ kind (optionally with a delay)::
       - {after: detected, move_object: {object: drink, position: [7.3, 12.5]}}  # moved after it was seen
       - {after: grasped, delay: 4, drop_object: drink}                          # slips out while carried
       - {at: 30, kidnap: [2.0, 7.0, 90]}                                        # x, y, yaw (deg)
+      - {after: asked_for_help, delay: 5, remove_obstacle: box}                 # a person clears the way
 
 The robot finds out the way a real one would: from its sensors (the laser, the camera, the grippers).
 """
@@ -21,7 +22,7 @@ import pybullet as p
 from servicebot.errors import UserError
 from servicebot.sim.ground_truth import GroundTruth
 
-ACTIONS = ("move_object", "drop_object", "kidnap")
+ACTIONS = ("move_object", "drop_object", "kidnap", "remove_obstacle")
 SLIP_SECONDS = 1.0  # how long a dropped object stays frictionless
 
 
@@ -64,6 +65,10 @@ class FaultInjector:
                                             and isinstance(args.get("position"), list) and len(args["position"]) == 2):
             raise UserError(f"{at}.move_object: expected {{object: name, position: [x, y]}} with an object of the "
                             f"house ({', '.join(sorted(names))})")
+        movable = sorted(f.name for f in self.world.house.furniture if f.movable)
+        if action == "remove_obstacle" and args not in movable:
+            raise UserError(f"{at}.remove_obstacle: unknown obstacle '{args}'; the scenario's obstacles are: "
+                            f"{', '.join(movable) or 'none (add them under obstacles:)'}")
         fault = Fault(action, args, at=raw.get("at"), after=raw.get("after"), delay=float(raw.get("delay", 0.0)))
         if fault.at is not None:
             fault.due = float(fault.at)
@@ -92,6 +97,11 @@ class FaultInjector:
             x, y, yaw = fault.args
             self.truth.set_robot_pose(float(x), float(y), math.radians(float(yaw)))
             return f"robot kidnapped to ({x}, {y}, {yaw} deg)"
+        if fault.action == "remove_obstacle":
+            for body in [b for b, n in world.body_names.items() if n == f"furniture:{fault.args}"]:
+                p.removeBody(body, physicsClientId=c)
+                world.body_names.pop(body)
+            return f"{fault.args} taken away"
         if fault.action == "drop_object":
             # A slip, not an opened hand: the object's surface turns frictionless for a moment, so it slides
             # out between the fingers under its own weight and the fingers close on nothing, as they would

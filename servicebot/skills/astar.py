@@ -254,7 +254,8 @@ class AStarPlanner:
     def plan(self, start_xy, goal_xy) -> PlanResult:
         """Plan between world points (x, y); the path runs through cell centres from start to goal cell."""
         start_rc, goal_rc = self.grid.world_to_cell(np.array([start_xy[:2], goal_xy[:2]], dtype=float)).tolist()
-        return self.plan_cells(start_rc, goal_rc, labels=(tuple(start_xy[:2]), tuple(goal_xy[:2])))
+        labels = tuple(f"({float(p[0]):.2f}, {float(p[1]):.2f})" for p in (start_xy, goal_xy))
+        return self.plan_cells(start_rc, goal_rc, labels=labels)
 
     def plan_cells(self, start_rc, goal_rc, labels=None) -> PlanResult:
         start_rc, goal_rc = (int(start_rc[0]), int(start_rc[1])), (int(goal_rc[0]), int(goal_rc[1]))

@@ -14,7 +14,9 @@ The estimate is the weighted mean (circular mean for theta) and covariance. Glob
 from particles spread uniformly over the free cells (more of them than for tracking; the first resampling
 brings the set back to ``n_particles``). A kidnapped robot shows up as a scan no particle explains: when
 the best particle's ``delta`` stays above ``kidnap_delta`` for ``kidnap_updates`` updates, the filter
-re-initialises uniformly and localizes globally again.
+re-initialises uniformly and localizes globally again. Only beams that reach *past* the map's walls count
+for that test (``kidnap_through_delta``): a box the map does not know in front of the robot shortens many
+beams, and must not make a well-placed robot believe it was carried off.
 """
 from __future__ import annotations
 
@@ -56,6 +58,10 @@ class ParticleFilterConfig:
     motion_noise: tuple[float, float, float, float] = (0.05, 0.02, 0.05, 0.02)  # a1..a4, odometry model
     resample_noise: tuple[float, float, float] = (0.01, 0.01, 0.01)  # m, m, rad after resampling
     kidnap_delta: float = 0.25  # m: best particle's mean beam error that means "lost"
+    #: m: ... and its mean *see-through* error (beams reaching past the wall the map puts there) too. An
+    #: obstacle the map does not know only shortens beams, however much of the scan it fills; a wrong pose
+    #: also makes beams pass where the map has walls.
+    kidnap_through_delta: float = 0.08
     kidnap_updates: int = 3
     sensor_offset: float = 0.17  # laser ahead of the base centre, m
     max_range: float = 10.0
@@ -79,6 +85,7 @@ class ParticleFilter:
         self.particles = np.zeros((0, 3))
         self.weights = np.zeros(0)
         self.best_delta = math.inf
+        self.best_through_delta = math.nan  # computed when best_delta is high (the kidnap test)
         self.kidnapped = False  # set on the update that detected a kidnapping
         self._lost_count = 0
         mean_capped_error(np.zeros((1, 1)), np.zeros(1), 1.0)  # compile or load now, not in the first update
@@ -125,6 +132,7 @@ class ParticleFilter:
             raise ValueError(f"scan has {len(ranges)} ranges; expected {self.n_scan} (the full scan) or "
                              f"{len(self.beam_angles)} (the filter's beams)")
         simulated = self.caster.cast(self.particles, self.beam_angles, self.config.sensor_offset)
+        self._measured = measured
         return mean_capped_error(simulated, measured, float(self.config.max_beam_error))
 
     def update(self, ranges: np.ndarray) -> PoseEstimate:
@@ -134,7 +142,14 @@ class ParticleFilter:
         delta[~self.grid.is_free(self.particles[:, :2])] = self.config.max_beam_error
         self.best_delta = float(delta.min())
         self.kidnapped = False
-        self._lost_count = self._lost_count + 1 if self.best_delta > self.config.kidnap_delta else 0
+        lost = self.best_delta > self.config.kidnap_delta
+        if lost:
+            best = self.particles[int(np.argmin(delta))][None]
+            simulated = self.caster.cast(best, self.beam_angles, self.config.sensor_offset)[0]
+            through = np.minimum(np.maximum(self._measured - simulated, 0.0), self.config.max_beam_error)
+            self.best_through_delta = float(np.mean(through))
+            lost = self.best_through_delta > self.config.kidnap_through_delta
+        self._lost_count = self._lost_count + 1 if lost else 0
         if self._lost_count >= self.config.kidnap_updates:
             self.kidnapped = True
             self._lost_count = 0

@@ -81,6 +81,30 @@ def test_pf_detects_a_kidnapping_and_recovers():
     assert final[0] < 0.15 and final[1] < math.radians(5)
 
 
+def test_an_unmapped_box_filling_the_view_is_not_a_kidnapping():
+    # A 1.2 m box 0.4 m in front of a well-localized robot: most beams come back far shorter than the map
+    # says (the mean beam error is well above kidnap_delta), yet none passes a wall: no kidnapping.
+    grid = room()
+    world = box_room(5.0, 4.0, 0.05)
+    add_box(world, 1.0, 2.5, 1.8, 3.2)
+    add_box(world, 3.5, 0.0, 5.0, 0.6)
+    add_box(world, 3.8, 2.8, 4.2, 3.2)
+    add_box(world, 2.6, 0.8, 2.8, 2.0)  # the box the map does not know
+    seen = RayCaster(world)
+    rng = np.random.default_rng(3)
+    pf = ParticleFilter(grid, ANGLES, ParticleFilterConfig(n_particles=500), rng=4)
+    pose = np.array([2.0, 1.4, 0.0])
+    pf.init_gaussian(pose, std=(0.03, 0.03, 0.02))
+    flags, deltas = [], []
+    for _ in range(8):
+        pf.predict(np.zeros(3))
+        estimate = pf.update(scan(seen, pose, rng))
+        flags.append(pf.kidnapped)
+        deltas.append(pf.best_delta)
+    assert min(deltas) > pf.config.kidnap_delta  # the two-sided error alone would call it lost
+    assert not any(flags) and estimate.error_to(pose)[0] < 0.1
+
+
 def test_low_variance_resampling_copies_the_only_weighted_particle():
     grid = room()
     pf = ParticleFilter(grid, ANGLES, ParticleFilterConfig(resample_noise=(0.0, 0.0, 0.0)), rng=0)
