@@ -3,7 +3,9 @@
 Speech: commands of the house's language synthesized with espeak-ng voices other than the default, at
 several speeds, every third one with white noise at 15 dB SNR, decoded by the plain pocketsphinx
 decoder (baseline: default settings, JSGF grammar) and by ours (two passes + grammar rescoring, see
-servicebot/hri/speech_in.py). Figures: exact-intent rate and ms per utterance after the model is loaded.
+servicebot/hri/speech_in.py). Figures: exact-intent rate and ms per utterance after the model is loaded,
+on the set of seed 0 and (full run only) on the held-out sets of HELD_OUT_SEEDS, which check that a change
+was not tuned to seed 0.
 
 Gestures: every shared photo (assets/people) and landmark fixture (tests/data/hand_landmarks) against
 its expected label, and ms per 640x480 frame (median and p95 wall time, median CPU time of this process,
@@ -25,6 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 VOICES = ["en-us", "en+m3", "en+f2", "en-gb", "en-gb-scotland", "en-us-nyc", "en-029", "en-gb-x-rp"]
 SPEEDS = [130, 175, 220]
 NOISE_SNR_DB = 15.0
+#: Other seeds of the same recipe: fresh sentences and noise, so a change tuned to seed 0 shows here.
+HELD_OUT_SEEDS = [1, 2, 3, 4]
 PHOTO_LABELS = {"thumbs_up_hand.jpg": "thumbs_up", "two_thumbs_up.jpg": "thumbs_up",
                 "person_sitting.jpg": "none", "people_walking.jpg": "none"}
 FIXTURE_LABELS = {"fist.json": "fist", "pointing_up.json": "pointing", "thumb_up.json": "thumbs_up",
@@ -74,8 +78,10 @@ def speech(quick: bool) -> dict:
     from servicebot.house import load_house
 
     language = CommandLanguage.from_house(load_house())
+    held_out_seeds = [] if quick else HELD_OUT_SEEDS
     with tempfile.TemporaryDirectory() as folder:
         items = _speech_set(language, 1 if quick else 3, seed=0, folder=Path(folder))
+        held_out = {seed: _speech_set(language, 3, seed=seed, folder=Path(folder)) for seed in held_out_seeds}
     if quick:
         items = items[::4]
     out = {}
@@ -84,8 +90,21 @@ def speech(quick: bool) -> dict:
         recognizer = PocketsphinxRecognizer(language, **kwargs)
         load = time.perf_counter() - start
         out[name] = {"load_s": round(load, 2), **_score(recognizer, language, items)}
+        if held_out:
+            scores = {seed: _score(recognizer, language, set_items) for seed, set_items in held_out.items()}
+            correct, n = sum(s["correct"] for s in scores.values()), sum(s["n"] for s in scores.values())
+            out[name]["held_out"] = {"seeds": held_out_seeds, "exact_intent_rate": round(correct / n, 4),
+                                     "correct": correct, "n": n,
+                                     "per_seed": {seed: f"{s['correct']}/{s['n']}" for seed, s in scores.items()},
+                                     "ms_mean": round(float(np.mean([s["ms_mean"] for s in scores.values()])), 1),
+                                     "ms_max": max(s["ms_max"] for s in scores.values()),
+                                     **({"misses": [m for s in scores.values() for m in s["misses"]]}
+                                        if name == "ours" else {})}
     base, ours = out["baseline_plain_jsgf"], out["ours"]
     out["accuracy_gain_points"] = round(100 * (ours["exact_intent_rate"] - base["exact_intent_rate"]), 1)
+    if held_out:
+        out["held_out_accuracy_gain_points"] = round(
+            100 * (ours["held_out"]["exact_intent_rate"] - base["held_out"]["exact_intent_rate"]), 1)
     out["median_time_ratio_ours_over_baseline"] = round(ours["ms_median"] / base["ms_median"], 2)
     return out
 

@@ -20,7 +20,9 @@ log energy is -inf-like and disturbs the feature normalisation, and the silence 
 grammar search may insert anywhere is cheap (``silprob`` 0.005), so the search explains the last word
 as silence. The remedy here, each part measured:
 
-1. ``dither``: add +-1 LSB of (seeded, so repeatable) noise to the samples, as a microphone would have.
+1. Dither: add +-1 LSB of noise to the samples, as a microphone would have (:func:`dither`). It is drawn
+   from a fixed seed for each utterance, so the text depends on the audio alone (pocketsphinx's own
+   ``dither`` option continues one random stream, and decoding the same audio twice could differ).
 2. A second pass with ``silprob`` 1e-10 when the first gave no complete sentence: silence may still be
    inserted but no longer wins over a real word. (Only as a second pass: for one-word commands such
    as "stop" the cheap silence is needed to explain the pauses around the word.)
@@ -32,8 +34,10 @@ Microphone
 ----------
 :func:`listen_microphone` reads 16 kHz from sounddevice (Debian libportaudio2), cuts the stream into
 utterances with pocketsphinx's voice-activity endpointer (:func:`segment_utterances`), and drops all audio
-while a :class:`ListeningGate` is closed - the speaker closes it while the robot talks, so the robot
-does not listen to itself.
+that arrives while a :class:`ListeningGate` is closed - the speaker closes it while the robot talks, so
+the robot does not listen to itself. The gate is checked in the stream's callback, when the audio
+arrives: the reader falls behind while it decodes, and checking only when reading let the robot's own
+words through once the gate had reopened. The stream is injectable (``open_stream``) for tests.
 """
 from __future__ import annotations
 
@@ -70,8 +74,10 @@ VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
 #: the best score - worse (188 of 216; the alignment score favours some words whatever was said) and
 #: ~200 ms more; JSGF weights on the location words by their length (exp(-a * phones)) - 206 (a = 0.3)
 #: and 204 (a = 1.0) of 216, within noise. Neither kept.
-POCKETSPHINX_FIRST_PASS = {"dither": True, "seed": 1, "topn": 8}
-POCKETSPHINX_SECOND_PASS = {"dither": True, "seed": 1, "silprob": 1e-10, "topn": 8}
+POCKETSPHINX_FIRST_PASS = {"topn": 8}
+POCKETSPHINX_SECOND_PASS = {"silprob": 1e-10, "topn": 8}
+#: The dither noise is drawn afresh from this seed for every utterance (see :func:`dither`).
+DITHER_SEED = 1
 #: How far (in words) a rescoring candidate may be from the first-pass hypothesis.
 RESCORE_MAX_EDITS = 2
 RESCORE_MAX_CANDIDATES = 16
@@ -106,6 +112,18 @@ def word_edit_distance(a: list[str], b: list[str]) -> int:
     return previous[-1]
 
 
+def dither(samples: np.ndarray, seed: int = DITHER_SEED) -> np.ndarray:
+    """``samples`` plus independent noise of -1, 0 or +1 LSB, the same noise for the same seed.
+
+    pocketsphinx's own ``dither`` option draws from one random stream for the decoder's whole life, so
+    the noise an utterance gets depends on how many samples came before it, and so does the text
+    (measured: 5 of 144 utterances decoded differently when decoded twice in a row). Drawing it here
+    from a fixed seed makes the result a function of the audio alone.
+    """
+    noise = np.random.default_rng(seed).integers(-1, 2, size=samples.shape)
+    return np.clip(samples.astype(np.int32) + noise, -32768, 32767).astype(np.int16)
+
+
 class PocketsphinxRecognizer:
     """pocketsphinx with its bundled en-us model, restricted to the command grammar (or free decoding).
 
@@ -125,6 +143,7 @@ class PocketsphinxRecognizer:
         self.language = language
         self.free = free
         self.rescore = rescore and not free
+        self.tuned = tuned
         passes = [POCKETSPHINX_FIRST_PASS, POCKETSPHINX_SECOND_PASS] if tuned else [{}]
         self.added_words: dict[str, str] = {}
         self.decoders = []
@@ -182,6 +201,8 @@ class PocketsphinxRecognizer:
         """The text and whether grammar rescoring replaced the decoders' hypothesis."""
         if samples.size == 0:
             return "", False
+        if self.tuned:
+            samples = dither(samples)
         if self.free:
             return self._decode(self.decoders[0], samples, None), False
         text = ""
@@ -392,7 +413,8 @@ def segment_utterances(frames: Iterable[bytes], gate: ListeningGate | None = Non
     first word kept the endpointer "in speech" for ever.
 
     ``frames`` may come in any sizes; they are re-cut to the endpointer's frame size. Audio that
-    arrives while ``gate`` is closed is dropped (and ends an utterance in progress).
+    arrives while ``gate`` is closed is dropped (and ends an utterance in progress); so does an empty
+    chunk, which :func:`microphone_frames` sends where it dropped audio heard while the gate was closed.
     """
     from pocketsphinx import Endpointer
 
@@ -400,7 +422,7 @@ def segment_utterances(frames: Iterable[bytes], gate: ListeningGate | None = Non
     size = endpointer.frame_bytes
     pending, speech = b"", []
     for chunk in frames:
-        if gate is not None and not gate.is_open:
+        if not chunk or gate is not None and not gate.is_open:
             pending = b""
             if speech:
                 yield np.frombuffer(b"".join(speech), dtype=np.int16)
@@ -435,34 +457,55 @@ def microphone_available() -> bool:
 
 
 def microphone_frames(seconds: float | None = None, device: int | str | None = None,
-                      block: float = 0.03) -> Iterator[bytes]:
-    """16 kHz mono int16 blocks from the microphone, for ``seconds`` (None: until interrupted)."""
-    try:
-        import sounddevice
-    except OSError as error:
-        raise UserError(f"the microphone needs PortAudio ({error}); install it: apt-get install libportaudio2") \
-            from None
-    if not microphone_available():
-        raise UserError("no microphone (no audio input device); pass recordings with --wav FILE ...")
+                      block: float = 0.03, gate: ListeningGate | None = None,
+                      open_stream: Callable[..., object] | None = None) -> Iterator[bytes]:
+    """16 kHz mono int16 blocks from the microphone, for ``seconds`` (None: until interrupted or the
+    stream stops).
+
+    A block that arrives while ``gate`` is closed is replaced by an empty chunk (a gap that ends the
+    utterance in :func:`segment_utterances`). The check is made when the block arrives, not when it is
+    read: the reader lags behind while it decodes, and by then the gate may be open again.
+
+    ``open_stream`` makes the input stream (default ``sounddevice.RawInputStream``; it is called with
+    sounddevice's keyword arguments, used as a context manager, fed through ``callback`` and watched
+    through ``active``): tests pass a stand-in, as there is no audio device.
+    """
+    if open_stream is None:
+        try:
+            import sounddevice
+        except OSError as error:
+            raise UserError(f"the microphone needs PortAudio ({error}); install it: apt-get install libportaudio2") \
+                from None
+        if not microphone_available():
+            raise UserError("no microphone (no audio input device); pass recordings with --wav FILE ...")
+        open_stream = sounddevice.RawInputStream
     import queue
 
     blocks: "queue.Queue[bytes]" = queue.Queue()
-    with sounddevice.RawInputStream(samplerate=TARGET_RATE, channels=1, dtype="int16", device=device,
-                                    blocksize=int(TARGET_RATE * block),
-                                    callback=lambda data, n, t, status: blocks.put(bytes(data))):
+
+    def heard(data, frames, time_info, status) -> None:  # sounddevice's callback, on its audio thread
+        blocks.put(bytes(data) if gate is None or gate.is_open else b"")
+
+    with open_stream(samplerate=TARGET_RATE, channels=1, dtype="int16", device=device,
+                     blocksize=int(TARGET_RATE * block), callback=heard) as stream:
         end = None if seconds is None else time.monotonic() + seconds
         while end is None or time.monotonic() < end:
             try:
                 yield blocks.get(timeout=0.5)
             except queue.Empty:
-                continue
+                if not stream.active:  # the device went away (or a stand-in ran out of audio)
+                    return
 
 
 def listen_microphone(recognizer: Recognizer, language: CommandLanguage,
                       on_result: Callable[[Recognition], None], gate: ListeningGate | None = None,
-                      seconds: float | None = None, device: int | str | None = None) -> None:
-    """Decode each utterance heard on the microphone and hand the result to ``on_result``."""
-    for utterance in segment_utterances(microphone_frames(seconds, device), gate):
+                      seconds: float | None = None, device: int | str | None = None,
+                      open_stream: Callable[..., object] | None = None) -> None:
+    """Decode each utterance heard on the microphone and hand the result to ``on_result``.
+
+    ``open_stream`` stands in for sounddevice's input stream (see :func:`microphone_frames`)."""
+    frames = microphone_frames(seconds, device, gate=gate, open_stream=open_stream)
+    for utterance in segment_utterances(frames, gate):
         start = time.perf_counter()
         text = recognizer.recognize(utterance)
         on_result(Recognition(text, language.parse(text), time.perf_counter() - start))

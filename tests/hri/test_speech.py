@@ -9,8 +9,9 @@ import pytest
 from servicebot.errors import UserError
 from servicebot.hri.audio import add_noise, load_speech, write_wav
 from servicebot.hri.commands import CommandLanguage, Intent
-from servicebot.hri.speech_in import (ListeningGate, PocketsphinxRecognizer, VoskRecognizer, recognize_file,
-                                      resolve_vosk_model, segment_utterances, vosk_vocabulary)
+from servicebot.hri.speech_in import (ListeningGate, PocketsphinxRecognizer, VoskRecognizer, dither,
+                                      listen_microphone, recognize_file, resolve_vosk_model, segment_utterances,
+                                      vosk_vocabulary)
 from servicebot.hri.speech_out import EspeakSpeaker, synthesize
 from servicebot.house import load_house
 
@@ -111,6 +112,62 @@ def test_vad_cuts_a_stream_into_utterances_and_the_gate_mutes_it(recognizer, lan
     assert list(segment_utterances(chunks, gate)) == []
     gate.open()
     assert gate.is_open
+
+
+class StandInInputStream:
+    """Control flow of sounddevice.RawInputStream, no device: on entering it calls ``callback`` with
+    ``script``'s audio in ``blocksize`` blocks (all at once, as if the reader lagged behind while
+    decoding) and runs the script's other steps (callables) between them; then it is no longer active."""
+
+    def __init__(self, script, opened: list, **settings):
+        self.script, self.settings, self.active = script, settings, True
+        opened.append({k: v for k, v in settings.items() if k != "callback"})
+
+    def __enter__(self):
+        size = self.settings["blocksize"]
+        for step in self.script:
+            if callable(step):
+                step()
+                continue
+            for i in range(0, len(step), size):
+                self.settings["callback"](step[i:i + size].tobytes(), size, None, None)
+        self.active = False
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_microphone_path_segments_decodes_and_drops_what_arrives_while_the_gate_is_closed(
+        recognizer, language, tmp_path):
+    said = load_speech(espeak(tmp_path / "said.wav", "go to the kitchen", "en-gb", 160))
+    robot = load_speech(espeak(tmp_path / "robot.wav", "find the apple", "en-us", 175))
+    later = load_speech(espeak(tmp_path / "later.wav", "bring me the pringles", "en+m3", 170))
+    rng = np.random.default_rng(1)
+    silence = lambda s: rng.normal(0, 30, int(16000 * s)).astype(np.int16)  # noqa: E731 - room noise
+    gate = ListeningGate(tail_seconds=0.0)
+    # The robot says "find the apple" with the gate closed (as the speaker does); by the time the lagging
+    # reader gets to those blocks the gate is open again, so only a check on arrival can drop them.
+    script = [silence(0.5), said, silence(0.8), gate.close, robot, gate.open, silence(0.8), later, silence(0.8)]
+    opened, results = [], []
+    listen_microphone(recognizer, language, results.append, gate=gate,
+                      open_stream=lambda **settings: StandInInputStream(script, opened, **settings))
+    assert opened == [{"samplerate": 16000, "channels": 1, "dtype": "int16", "device": None, "blocksize": 480}]
+    assert [r.intent for r in results] == [Intent("go", None, "kitchen"), Intent("bring", "pringles", None)]
+
+
+def test_the_text_depends_on_the_audio_alone(recognizer, language, tmp_path):
+    # pocketsphinx's own dither continued one random stream across utterances, so decoding the same audio
+    # again could give another text (this one came back as "find pringles" on the 2nd and 3rd decode);
+    # the dither is now drawn afresh for each utterance.
+    samples = load_speech(espeak(tmp_path / "x.wav", "bring me the apple", "en-029", 175))
+    other = load_speech(espeak(tmp_path / "y.wav", "go to the entrance", "en-gb", 150))
+    first = recognizer.recognize(samples)
+    recognizer.recognize(other)
+    assert [recognizer.recognize(samples) for _ in range(3)] == [first] * 3
+    assert language.parse(first) == Intent("bring", "apple", None)
+    assert np.array_equal(dither(samples), dither(samples)) and not np.array_equal(dither(samples), samples)
+    assert np.abs(dither(samples).astype(int) - samples).max() == 1
 
 
 def test_cli_listen_json(tmp_path, capsys):
