@@ -8,7 +8,9 @@ Registered: ``grasp {object, arm: auto|left|right}``, ``place_on {place | locati
 All three drive the arms through one mission service, ``arms`` (:class:`ArmDriver`, made on first use):
 a 240 Hz computed-torque PID per arm (servicebot.skills.arm_control) run on every physics step through
 ``RobotInterface.on_physics_step``, fed with the measured joints and the arm's own model (gravity torques
-and mass matrix). Behaviours tick at 20 Hz and only hand the driver trajectories and wait for them.
+and mass matrix). Behaviours tick at 20 Hz and only hand the driver trajectories and wait for them; the grasp, place,
+carry and hand-over searches (many IK solves) run one solve per tick (``grasp_planning.*_steps``), so
+no tick stalls the tree.
 Once an arm has been commanded it stays under torque control for the rest of the mission (holding its
 last set-point), so a held object stays held while the base drives.
 
@@ -279,7 +281,7 @@ class Grasp(ScriptedBehaviour):
         plan, reasons = None, []
         for side in gp.arm_order(name, centre, self.params["arm"]):
             try:
-                plan = gp.plan_grasp(arms.ik[side], cylinder, side, PREPARE_POSE[side])
+                plan = yield from gp.plan_grasp_steps(arms.ik[side], cylinder, side, PREPARE_POSE[side])
                 break
             except gp.GraspPlanningError as error:
                 reasons.append(str(error))
@@ -361,7 +363,7 @@ class Grasp(ScriptedBehaviour):
             # A surface above the prepare pose's hand (the kitchen counter): lift the hand above it while
             # it is still behind the surface's edge, or the forward reach drives the hand into that edge.
             try:
-                high = gp.plan_carry(ik, side, prepare, max(gp.CARRY_HEIGHT, surface + RAISE_ABOVE_SURFACE))
+                high = yield from gp.plan_carry_steps(ik, side, prepare, max(gp.CARRY_HEIGHT, surface + RAISE_ABOVE_SURFACE))
             except gp.GraspPlanningError:
                 high = None
             if high is not None:
@@ -412,8 +414,9 @@ class PlaceOn(ScriptedBehaviour):
         arms = arm_driver(self.context)
         try:
             spot = gp.choose_place_spot(corners, side, others)
-            plan = gp.plan_place(arms.ik[side], side, spot, surface.height, held["grip_above_bottom"], held["kind"],
-                                 arms.joint_positions(side), pitch=float(held.get("pitch", 0.0)))
+            plan = yield from gp.plan_place_steps(arms.ik[side], side, spot, surface.height, held["grip_above_bottom"],
+                                                  held["kind"], arms.joint_positions(side),
+                                                  pitch=float(held.get("pitch", 0.0)))
         except gp.GraspPlanningError as error:
             raise ManipulationFailure(f"cannot put the {name} on the {place}: {error}") from None
         self.event("place_plan", object=name, place=place, spot=np.round(spot, 3).tolist())
@@ -456,7 +459,7 @@ class PlaceOn(ScriptedBehaviour):
         bottom_above = surface + grip_above_bottom + RAISE_ABOVE_SURFACE
         if ik.chain.fk(here)[2, 3] < bottom_above:
             try:
-                high, _ = gp.plan_carry_between(ik, side, here, bottom_above, surface + grip_above_bottom + 0.01)
+                high, _ = yield from gp.plan_carry_between_steps(ik, side, here, bottom_above, surface + grip_above_bottom + 0.01)
             except gp.GraspPlanningError:
                 high = None
             if high is not None:
@@ -489,7 +492,7 @@ class HandOver(ScriptedBehaviour):
         side = held["arm"]
         arms = arm_driver(self.context)
         try:
-            goal = gp.plan_hand_over(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
+            goal = yield from gp.plan_hand_over_steps(arms.ik[side], side, arms.joint_positions(side), self.params["height"])
         except gp.GraspPlanningError as error:
             raise ManipulationFailure(str(error)) from None
         yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "holding the object out")
@@ -516,8 +519,8 @@ class Carry(ScriptedBehaviour):
         # object's bottom is only a lift above it, and lowering while pulling back drags it over the edge.
         height = max(self.params["height"], float(arms.grip_pose(side)[2, 3]))
         try:
-            goal, _ = gp.plan_carry_between(arms.ik[side], side, arms.joint_positions(side), height,
-                                            self.params["height"])
+            goal, _ = yield from gp.plan_carry_between_steps(arms.ik[side], side, arms.joint_positions(side), height,
+                                                             self.params["height"])
         except gp.GraspPlanningError as error:
             raise ManipulationFailure(str(error)) from None
         yield from self.move(arms, side, arms.move_to(side, goal, speed=0.6), "tucking the object in", 0.05)

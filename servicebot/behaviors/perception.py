@@ -212,6 +212,14 @@ class FindObject(MissionBehaviour):
         self.key = f"detections/{self.params['object']}"
         self.blackboard.register_key(key=self.key, access=Access.WRITE)
 
+    def setup(self, **kwargs: Any) -> None:
+        """Before the mission: load the recognizer and render one frame, so that neither the model's load
+        nor the renderer's first frame (~0.4 s with EGL) stalls a tick of the mission."""
+        load_recognizer()
+        robot = self.context.robot
+        if robot is not None and hasattr(robot, "capture"):
+            robot.capture()
+
     def initialise(self) -> None:
         self._phase = "plan"
         self._deadline = self.context.now + self.params["timeout"]

@@ -114,8 +114,13 @@ class MissionRunner:
             status = Status.RUNNING
             last_line = 0.0
             last_particles = -1.0
+            slowest = (0.0, "")  # wall seconds of the slowest tick and the behaviour it ended in
             while world.time < opts.time_limit:
+                tick_start = time.perf_counter()
                 tree.tick()
+                tick_wall = time.perf_counter() - tick_start
+                if tick_wall > slowest[0]:
+                    slowest = (tick_wall, tip_name(root))
                 localizer = services.get("localizer")
                 estimate = getattr(localizer, "estimate", None)
                 recorder.log_tick(root, world.time, estimate=None if estimate is None else np.asarray(estimate))
@@ -146,7 +151,8 @@ class MissionRunner:
             success = status == Status.SUCCESS and all(c["ok"] for c in checks.values())
             if status == Status.SUCCESS and not success:
                 failure = "; ".join(f"{k}: {c['detail']}" for k, c in checks.items() if not c["ok"])
-            context.event("end", success=success, failure=failure)
+            context.event("end", success=success, failure=failure,
+                          slowest_tick={"ms": round(1000 * slowest[0], 1), "behaviour": slowest[1]})
             report = MissionReport(self.task.name, success, world.time, time.perf_counter() - wall, failure,
                                    [e.as_dict() for e in context.events], str(recording),
                                    py_trees.display.unicode_tree(root, show_status=True), checks)

@@ -47,6 +47,7 @@ from typing import Sequence
 import numpy as np
 
 from servicebot.skills.inverse_kinematics import NewtonRaphsonIK
+from servicebot.skills.steps import Steps, run_steps
 from servicebot.skills.trajectory import CartesianPath, cartesian_line
 
 #: Shoulder (joint 1) positions in base_link: the arms hang from the spine at y = +-0.195.
@@ -262,6 +263,12 @@ def grasp_candidates(cylinder: Cylinder, arm: str, settings: GraspSettings) -> l
 def plan_grasp(solver: NewtonRaphsonIK, cylinder: Cylinder, arm: str, seed: Sequence[float],
                settings: GraspSettings | None = None) -> GraspPlan:
     """The first feasible grasp of ``cylinder`` with ``arm`` (solver is that arm's IK); raises if none."""
+    return run_steps(plan_grasp_steps(solver, cylinder, arm, seed, settings))
+
+
+def plan_grasp_steps(solver: NewtonRaphsonIK, cylinder: Cylinder, arm: str, seed: Sequence[float],
+                     settings: GraspSettings | None = None) -> Steps[GraspPlan]:
+    """:func:`plan_grasp`, yielding after each candidate (see :mod:`servicebot.skills.steps`)."""
     settings = settings or GraspSettings()
     tried = []
     for kind, rotation, position in grasp_candidates(cylinder, arm, settings):
@@ -269,7 +276,7 @@ def plan_grasp(solver: NewtonRaphsonIK, cylinder: Cylinder, arm: str, seed: Sequ
         d = approach_direction(grasp)
         pre = pose(rotation, position - settings.approach_distance * d)
         label = f"{kind} approach ({d[0]:.2f}, {d[1]:.2f}, {d[2]:.2f})"
-        first = solver.solve(pre, seed=np.asarray(seed, dtype=float), rng=0)
+        first = yield from solver.solve_steps(pre, seed=np.asarray(seed, dtype=float), rng=0)
         if not first.success:
             tried.append(f"{label}: pre-grasp unreachable")
             continue
@@ -350,6 +357,14 @@ def plan_place(solver: NewtonRaphsonIK, arm: str, spot: Sequence[float], surface
                settings: GraspSettings | None = None, pitch: float = 0.0) -> PlacePlan:
     """Put the held object down with its centre over ``spot`` (x, y) and its bottom on the surface; a
     frontal grasp is put down with the hand tilted by the grasp's ``pitch``."""
+    return run_steps(plan_place_steps(solver, arm, spot, surface_height, grip_above_bottom, kind, seed, settings,
+                                      pitch))
+
+
+def plan_place_steps(solver: NewtonRaphsonIK, arm: str, spot: Sequence[float], surface_height: float,
+                     grip_above_bottom: float, kind: str, seed: Sequence[float],
+                     settings: GraspSettings | None = None, pitch: float = 0.0) -> Steps[PlacePlan]:
+    """:func:`plan_place`, yielding after each candidate (see :mod:`servicebot.skills.steps`)."""
     settings = settings or GraspSettings()
     spot = np.asarray(spot, dtype=float)
     z_release = surface_height + grip_above_bottom + settings.place_clearance
@@ -366,7 +381,7 @@ def plan_place(solver: NewtonRaphsonIK, arm: str, spot: Sequence[float], surface
         release = pose(rotation, [spot[0] + offset[0], spot[1] + offset[1], z_release])
         pre = release.copy()
         pre[2, 3] += settings.place_above
-        first = solver.solve(pre, seed=np.asarray(seed, dtype=float), rng=0)
+        first = yield from solver.solve_steps(pre, seed=np.asarray(seed, dtype=float), rng=0)
         if not first.success:
             tried.append("pre-place unreachable")
             continue
@@ -400,10 +415,16 @@ def hand_over_pose(arm: str, height: float = HAND_OVER_HEIGHT, reach: float = 0.
 
 def plan_hand_over(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], height: float = HAND_OVER_HEIGHT) -> np.ndarray:
     """Joint vector of the hand-over pose (tries a few reaches and both hand rolls); raises if none."""
+    return run_steps(plan_hand_over_steps(solver, arm, seed, height))
+
+
+def plan_hand_over_steps(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float],
+                         height: float = HAND_OVER_HEIGHT) -> Steps[np.ndarray]:
+    """:func:`plan_hand_over`, yielding after each IK solve (see :mod:`servicebot.skills.steps`)."""
     for reach in (0.5, 0.45, 0.55, 0.4):
         for flip in (False, True):
             target = pose(frontal_rotation(0.0, flip), hand_over_pose(arm, height, reach)[:3, 3])
-            result = solver.solve(target, seed=np.asarray(seed, dtype=float), rng=0)
+            result = yield from solver.solve_steps(target, seed=np.asarray(seed, dtype=float), rng=0)
             if result.success:
                 return result.q
     raise GraspPlanningError(f"no hand-over pose for the {arm} arm at height {height:.2f} m")
@@ -414,11 +435,17 @@ CARRY_HEIGHT = 0.95        # m: grip height for driving with an object (its bott
 
 def plan_carry(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], height: float = CARRY_HEIGHT) -> np.ndarray:
     """Joint vector holding the object upright close in front of the body, for driving."""
+    return run_steps(plan_carry_steps(solver, arm, seed, height))
+
+
+def plan_carry_steps(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float],
+                     height: float = CARRY_HEIGHT) -> Steps[np.ndarray]:
+    """:func:`plan_carry`, yielding after each IK solve (see :mod:`servicebot.skills.steps`)."""
     sign = 1.0 if arm == "left" else -1.0
     for reach in (0.30, 0.33, 0.36, 0.40):
         for flip in (False, True):
             target = pose(frontal_rotation(0.0, flip), [reach, sign * 0.2, height])
-            result = solver.solve(target, seed=np.asarray(seed, dtype=float), rng=0)
+            result = yield from solver.solve_steps(target, seed=np.asarray(seed, dtype=float), rng=0)
             if result.success:
                 return result.q
     raise GraspPlanningError(f"no carry pose for the {arm} arm at height {height:.2f} m")
@@ -428,10 +455,16 @@ def plan_carry_between(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float],
                        step: float = 0.02) -> tuple[np.ndarray, float]:
     """The highest carry pose from ``highest`` down to ``lowest`` (m, every ``step``) that the arm reaches:
     (joint vector, grip height). Close to the body the hand reaches only so high (about 1.02 m)."""
+    return run_steps(plan_carry_between_steps(solver, arm, seed, highest, lowest, step))
+
+
+def plan_carry_between_steps(solver: NewtonRaphsonIK, arm: str, seed: Sequence[float], highest: float, lowest: float,
+                             step: float = 0.02) -> Steps[tuple[np.ndarray, float]]:
+    """:func:`plan_carry_between`, yielding after each IK solve (see :mod:`servicebot.skills.steps`)."""
     heights = list(np.arange(highest, lowest - 1e-9, -step)) if highest > lowest else []
     for height in [*heights, lowest]:
         try:
-            return plan_carry(solver, arm, seed, float(height)), float(height)
+            return (yield from plan_carry_steps(solver, arm, seed, float(height))), float(height)
         except GraspPlanningError:
             continue
     raise GraspPlanningError(f"no carry pose for the {arm} arm between {lowest:.2f} and {highest:.2f} m")

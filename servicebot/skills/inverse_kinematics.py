@@ -40,6 +40,7 @@ from typing import Sequence
 import numpy as np
 
 from servicebot.skills.kinematics import Chain, pose_to_matrix, rotation_error
+from servicebot.skills.steps import Steps, run_steps
 
 # The grip centre frame's -z points from the wrist through the fingers: the direction the gripper moves
 # when it approaches an object.
@@ -69,6 +70,7 @@ class IKSettings:
     orientation_tolerance: float = 1e-3     # rad: ... and this
     max_iterations: int = 40                # Newton steps per attempt
     max_restarts: int = 60                  # random restarts after the first attempt
+    attempts_per_step: int = 8              # solve_steps yields after this many attempts (~40 ms)
     stall_iterations: int = 8               # restart when the error has not dropped ...
     stall_ratio: float = 0.8                # ... below this fraction over that many steps
     jacobian_step: float = 1e-6             # h of the central differences (the course's dq)
@@ -108,8 +110,15 @@ class NewtonRaphsonIK:
     def solve(self, target: np.ndarray, seed: np.ndarray | None = None,
               rng: np.random.Generator | int | None = None) -> IKResult:
         """6-DoF target: a 4x4 pose of the tip in the chain's base frame."""
+        return run_steps(self.solve_steps(target, seed, rng))
+
+    def solve_steps(self, target: np.ndarray, seed: np.ndarray | None = None,
+                    rng: np.random.Generator | int | None = None) -> Steps[IKResult]:
+        """:meth:`solve` as an incremental computation (:mod:`servicebot.skills.steps`): it yields after
+        every ``attempts_per_step`` attempts, so a behaviour can spread a hard target's restarts (a failing
+        target runs all of them: ~0.3 s) over ticks. Same answer as :meth:`solve`."""
         target = np.asarray(target, dtype=float)
-        return self._solve(target[:3, 3], target[:3, :3], None, seed, rng)
+        return self._solve_steps(target[:3, 3], target[:3, :3], None, seed, rng)
 
     def solve_pose(self, xyz: Sequence[float], rpy: Sequence[float], seed: np.ndarray | None = None,
                    rng: np.random.Generator | int | None = None) -> IKResult:
@@ -126,7 +135,7 @@ class NewtonRaphsonIK:
             if norm < 1e-9:
                 raise ValueError("approach direction must be a non-zero vector")
             direction = direction / norm
-        return self._solve(np.asarray(xyz, dtype=float), None, direction, seed, rng)
+        return run_steps(self._solve_steps(np.asarray(xyz, dtype=float), None, direction, seed, rng))
 
     # ------------------------------------------------------------------------------------------- parts
     def task_error(self, pose: np.ndarray, p_d: np.ndarray, r_d: np.ndarray | None,
@@ -169,8 +178,8 @@ class NewtonRaphsonIK:
         return step, null
 
     # ------------------------------------------------------------------------------------------- solver
-    def _solve(self, p_d: np.ndarray, r_d: np.ndarray | None, d_d: np.ndarray | None,
-               seed: np.ndarray | None, rng: np.random.Generator | int | None) -> IKResult:
+    def _solve_steps(self, p_d: np.ndarray, r_d: np.ndarray | None, d_d: np.ndarray | None,
+                     seed: np.ndarray | None, rng: np.random.Generator | int | None) -> Steps[IKResult]:
         s = self.settings
         chain = self.chain
         distance = float(np.linalg.norm(p_d - self.shoulder))
@@ -190,6 +199,8 @@ class NewtonRaphsonIK:
         iterations = 0
         for attempt in range(s.max_restarts + 1):
             if attempt > 0:
+                if attempt % s.attempts_per_step == 0:
+                    yield
                 q = chain.random_configuration(rng)
             q, pos_err, ori_err, used = self._newton(q, p_d, r_d, d_d, ori_tol)
             iterations += used
