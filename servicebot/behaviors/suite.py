@@ -17,6 +17,7 @@ Each scenario runs in its own process (PyBullet is single-threaded per client) a
 from __future__ import annotations
 
 import multiprocessing
+import socket
 import sys
 import time
 from collections import Counter
@@ -163,6 +164,7 @@ def _run_ray(files: list[str], address: str, progress) -> tuple[list[ScenarioRes
             except (ConnectionError, RuntimeError):
                 ray.init(**options)
         else:
+            _check_reachable(address)
             ray.init(address=address, **options)
     except (ConnectionError, RuntimeError, ValueError) as error:
         raise UserError(f"--ray {address}: cannot reach a Ray cluster there ({error}); start one with "
@@ -180,6 +182,19 @@ def _run_ray(files: list[str], address: str, progress) -> tuple[list[ScenarioRes
         return results, cpus
     finally:
         ray.shutdown()
+
+
+def _check_reachable(address: str, timeout: float = 3.0) -> None:
+    """Fail at once with a clear message when nothing answers at a Ray address (ray.init would retry for
+    minutes)."""
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise UserError(f"--ray {address}: expected HOST:PORT (e.g. 10.0.0.5:6379 or ray://10.0.0.5:10001) or 'auto'")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as error:
+        raise UserError(f"--ray {address}: nothing answers there ({error.strerror or error}); start a cluster "
+                        f"with `ray start --head`, or use --ray auto for a local instance") from None
 
 
 def print_progress(done: int, total: int, result: ScenarioResult) -> None:

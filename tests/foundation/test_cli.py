@@ -124,3 +124,10 @@ def test_run_with_a_bad_task_is_one_line(tmp_path):
     task = tmp_path / "t.yaml"
     task.write_text("task: t\nroot: {sayy: {text: hi}}\n")
     assert_user_error(servicebot("run", str(task)), "unknown behaviour 'sayy'", "did you mean 'say'")
+
+
+def test_scenarios_with_an_unreachable_ray_cluster_is_one_line():
+    result = servicebot("scenarios", "scenarios/missions/malformed_task.yaml", "--ray", "127.0.0.1:9")
+    assert_user_error(result, "--ray 127.0.0.1:9", "nothing answers there", "ray start --head")
+    result = servicebot("scenarios", "no/such/folder")
+    assert_user_error(result, "no/such/folder", "no such scenario file or folder")
