@@ -41,7 +41,9 @@ words through once the gate had reopened. The stream is injectable (``open_strea
 """
 from __future__ import annotations
 
+import itertools
 import json
+import math
 import os
 import struct
 import threading
@@ -74,10 +76,20 @@ VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
 #: the best score - worse (188 of 216; the alignment score favours some words whatever was said) and
 #: ~200 ms more; JSGF weights on the location words by their length (exp(-a * phones)) - 206 (a = 0.3)
 #: and 204 (a = 1.0) of 216, within noise. Neither kept.
-POCKETSPHINX_FIRST_PASS = {"topn": 8}
-POCKETSPHINX_SECOND_PASS = {"silprob": 1e-10, "topn": 8}
+POCKETSPHINX_FIRST_PASS = {"topn": 12}
+POCKETSPHINX_SECOND_PASS = {"silprob": 1e-10, "topn": 12}
+#: A one-word grammar: decoding against it is the cheapest way to run the utterance through the decoder's
+#: feature extraction, so that its noise estimate is the utterance's own (module docstring, step 2).
+NOISE_ESTIMATE_SEARCH = "noise_estimate"
+NOISE_ESTIMATE_JSGF = "#JSGF V1.0;\ngrammar noise_estimate;\npublic <any> = a;\n"
 #: The dither noise is drawn afresh from this seed for every utterance (see :func:`dither`).
 DITHER_SEED = 1
+#: Intent voting over the n-best list (module docstring, step 3): how many entries, and the exponent that
+#: turns pocketsphinx's per-entry score p (a number in (0, 1], the exp of a scaled log score) into a
+#: weight (p / p_best) ** NBEST_SCALE. Chosen on held-out seeds 1 and 2 only (n 10..100 and scale
+#: 10..300 all gave 139-140 of 144 there, the 1-best 136); seeds 0, 3 and 4 were then checked untouched.
+NBEST_SIZE = 30
+NBEST_SCALE = 100.0
 #: How far (in words) a rescoring candidate may be from the first-pass hypothesis.
 RESCORE_MAX_EDITS = 2
 RESCORE_MAX_CANDIDATES = 16
@@ -158,14 +170,16 @@ class PocketsphinxRecognizer:
             for word, phones in self.added_words.items():
                 decoder.add_word(word, phones, True)
             decoder.add_jsgf_string("command", command_jsgf(language))
+            decoder.add_jsgf_string(NOISE_ESTIMATE_SEARCH, NOISE_ESTIMATE_JSGF)
             decoder.add_jsgf_string("confirmation", confirmation_jsgf())
             self.decoders.append(decoder)
         self.decoder = self.decoders[-1]
         # Every sentence of the grammar (optional words said or not): the rescoring candidates.
         self._sentences = {p: p.split() for p in command_phrases(language) if p != "[unk]"}
 
-    @staticmethod
-    def _decode(decoder, samples: np.ndarray, search: str | None) -> str:
+    def _decode(self, decoder, samples: np.ndarray, search: str | None) -> str:
+        if self.tuned:
+            self._estimate_noise(decoder, samples)
         if search is None:
             decoder.activate_search()  # the default search: the bundled n-gram model
         else:
@@ -175,6 +189,20 @@ class PocketsphinxRecognizer:
         decoder.end_utt()
         hyp = decoder.hyp()
         return hyp.hypstr if hyp is not None else ""
+
+    @staticmethod
+    def _estimate_noise(decoder, samples: np.ndarray) -> None:
+        """Reset the decoder's feature extraction and run the utterance through it once.
+
+        pocketsphinx's noise removal (on in the en-us model's feat.params) keeps a running estimate of
+        the noise spectrum *across* utterances: without this, an utterance was decoded with the noise
+        floor of the one before it (a clean command after a noisy one, or the reverse), and decoding
+        the same audio twice gave different text."""
+        decoder.reinit_feat()
+        decoder.activate_search(NOISE_ESTIMATE_SEARCH)
+        decoder.start_utt()
+        decoder.process_raw(np.ascontiguousarray(samples, dtype=np.int16).tobytes(), False, True)
+        decoder.end_utt()
 
     def _align_score(self, samples: np.ndarray, text: str) -> float | None:
         self.decoder.set_align_text(text)
@@ -197,6 +225,28 @@ class PocketsphinxRecognizer:
             return self.language.parse(text) is not None
         return bool(text)
 
+    def intent_vote(self, decoder) -> str | None:
+        """The best-scored sentence of the intent with the most weight among the decoder's NBEST_SIZE
+        best sentences (each weighted by its score, see NBEST_SCALE), or None when none is a command.
+
+        The 1-best sentence alone throws away that the same intent is often spread over several
+        entries ("to the shelf", "to shelf", other segmentations) that together outweigh a competitor,
+        and that the n-best list may hold complete commands when the 1-best is cut off."""
+        weights: dict[Intent, float] = {}
+        best: dict[Intent, tuple[float, str]] = {}
+        entries = [(hyp.hypstr, math.log(max(hyp.score, 1e-300)))
+                   for hyp in itertools.islice(decoder.nbest(), NBEST_SIZE)]
+        entries = [(text, log_score, self.language.parse(text)) for text, log_score in entries]
+        entries = [e for e in entries if e[2] is not None]
+        if not entries:
+            return None
+        top = max(log_score for _, log_score, _ in entries)
+        for text, log_score, intent in entries:
+            weights[intent] = weights.get(intent, 0.0) + math.exp(NBEST_SCALE * (log_score - top))
+            if intent not in best or log_score > best[intent][0]:
+                best[intent] = (log_score, text)
+        return best[max(weights, key=weights.get)][1]
+
     def recognize_detailed(self, samples: np.ndarray, grammar: str = "command") -> tuple[str, bool]:
         """The text and whether grammar rescoring replaced the decoders' hypothesis."""
         if samples.size == 0:
@@ -208,7 +258,11 @@ class PocketsphinxRecognizer:
         text = ""
         for decoder in self.decoders:
             text = self._decode(decoder, samples, grammar)
-            if self._complete(text, grammar):
+            if self.tuned and grammar == "command":
+                voted = self.intent_vote(decoder)
+                if voted is not None:
+                    return voted, False
+            elif self._complete(text, grammar):
                 return text, False
         if not self.rescore or grammar != "command":
             return text, False

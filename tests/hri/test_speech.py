@@ -157,15 +157,19 @@ def test_microphone_path_segments_decodes_and_drops_what_arrives_while_the_gate_
 
 
 def test_the_text_depends_on_the_audio_alone(recognizer, language, tmp_path):
-    # pocketsphinx's own dither continued one random stream across utterances, so decoding the same audio
-    # again could give another text (this one came back as "find pringles" on the 2nd and 3rd decode);
-    # the dither is now drawn afresh for each utterance.
-    samples = load_speech(espeak(tmp_path / "x.wav", "bring me the apple", "en-029", 175))
-    other = load_speech(espeak(tmp_path / "y.wav", "go to the entrance", "en-gb", 150))
-    first = recognizer.recognize(samples)
-    recognizer.recognize(other)
-    assert [recognizer.recognize(samples) for _ in range(3)] == [first] * 3
-    assert language.parse(first) == Intent("bring", "apple", None)
+    # Two things made the answer depend on what the decoder had heard before. pocketsphinx's own dither
+    # continues one random stream ("bring me the apple" below came back as "find pringles" on the 2nd and
+    # 3rd decode), and its noise estimate was carried over from the previous utterance (after the noisy
+    # command, "robot take the apple to the table" was heard without "robot").
+    cases = {"bring me the apple": ("en-029", 175), "robot take the apple to the table": ("en-gb-x-rp", 175)}
+    noisy = add_noise(load_speech(espeak(tmp_path / "n.wav", "go to the entrance", "en-gb", 150)), 10.0,
+                      np.random.default_rng(0))
+    for index, (text, (voice, speed)) in enumerate(cases.items()):
+        samples = load_speech(espeak(tmp_path / f"{index}.wav", text, voice, speed))
+        recognizer.recognize(noisy)
+        after_noisy = recognizer.recognize(samples)
+        assert [recognizer.recognize(samples) for _ in range(3)] == [after_noisy] * 3
+        assert language.parse(after_noisy) == language.parse(text)
     assert np.array_equal(dither(samples), dither(samples)) and not np.array_equal(dither(samples), samples)
     assert np.abs(dither(samples).astype(int) - samples).max() == 1
 
