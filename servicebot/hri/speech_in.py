@@ -23,12 +23,31 @@ as silence. The remedy here, each part measured:
 1. Dither: add +-1 LSB of noise to the samples, as a microphone would have (:func:`dither`). It is drawn
    from a fixed seed for each utterance, so the text depends on the audio alone (pocketsphinx's own
    ``dither`` option continues one random stream, and decoding the same audio twice could differ).
-2. A second pass with ``silprob`` 1e-10 when the first gave no complete sentence: silence may still be
-   inserted but no longer wins over a real word. (Only as a second pass: for one-word commands such
-   as "stop" the cheap silence is needed to explain the pauses around the word.)
-3. Grammar rescoring: if the hypothesis is still not a complete sentence of the language, the
+2. The utterance's own noise estimate. The en-us model's feat.params switches on pocketsphinx's noise
+   removal, which keeps a running estimate of the noise spectrum from one utterance to the next: each
+   command was decoded with the noise floor of the one before it (the bench puts a noisy command after
+   every two clean ones), and decoding the same audio a second time gave better text than the first.
+   So before each decoding the feature extraction is reset and the utterance is run through it once,
+   against a one-word grammar (the cheapest search). On 360 utterances (seeds 0-4, steps 1 and 3 in
+   place) 342 -> 347 exact intents, ~20 ms more per utterance.
+3. Intent vote over the n-best list: the 30 best sentences are weighted by their scores and summed per
+   intent; the best sentence of the heaviest intent is the answer
+   (:meth:`PocketsphinxRecognizer.intent_vote`).
+   The same intent is often spread over several entries ("to the shelf", "to shelf", other
+   segmentations) that together outweigh a competitor, and the list may hold complete commands when
+   the 1-best is cut off. 344 -> 347 of 360 with step 2 in place.
+4. A second pass with ``silprob`` 1e-10 when the first gave no command: silence may still be inserted
+   but no longer wins over a real word. (Only as a second pass: for one-word commands such as "stop" the
+   cheap silence is needed to explain the pauses around the word.)
+5. Grammar rescoring: if the hypothesis is still not a complete sentence of the language, the
    sentences within two words of it (edit distance) are force-aligned to the audio and the one with the
    best acoustic score is taken. So the answer is a sentence the robot understands, or nothing.
+
+Measured with ``bench/hri.py`` (its set is seed 0; seeds 1-4 are held out and reported beside it):
+seed 0 70/72 before and after this round, held-out 266/288 (92.4 %) -> 277/288 (96.2 %), mean ~50 -> ~70 ms
+per utterance. What is left is systematic: "shelf" (en-029) and "home" (en-gb-x-rp) heard as "table" at
+every speed, and no front-end setting below moves it (the best of all of them together on each
+utterance would get 344 of 360 before step 2).
 
 Microphone
 ----------
@@ -65,17 +84,32 @@ BACKENDS = ("pocketsphinx", "vosk")
 VOSK_MODEL_ENV = "SERVICEBOT_VOSK_MODEL"
 
 #: The two decoding passes (see the module docstring): dithered, then also with silence made costly.
-#: ``topn`` 8 (default 4): score each frame with the 8 best Gaussians of the semi-continuous model rather
-#: than 4. Measured on bench/hri.py's set (seed 0) and two held-out sets (seeds 1, 2), 216 utterances:
-#: 197 -> 201 exact intents (91.2 -> 93.1 %; the bench's own set 69 -> 70 of 72), ~20 % more decode time.
-#: Tried and not kept: wider beams (61/72), wip / pip / lw changes, fillprob, batch CMN, padding or trimming
-#: the silence around the speech, voting over dither seeds or settings (the errors are systematic).
-#: Also tried for the last misses ("shelf" / "home" heard as "table" by en-029 / en-gb-x-rp at 220 wpm),
-#: on the bench's set (seed 0) and two held-out sets (seeds 3, 4; 216 utterances, 205 exact now): when
-#: only the second pass gave a sentence, force-aligning the sentences one word away from it and taking
-#: the best score - worse (188 of 216; the alignment score favours some words whatever was said) and
-#: ~200 ms more; JSGF weights on the location words by their length (exp(-a * phones)) - 206 (a = 0.3)
-#: and 204 (a = 1.0) of 216, within noise. Neither kept.
+#: ``topn`` 12 (default 4): score each frame with the 12 best Gaussians of the semi-continuous model. 4 -> 8
+#: was measured on seeds 0-2 (197 -> 201 of 216, ~20 % more time); 8 -> 12 on seeds 0-4 (339 -> 342 of 360,
+#: seed 0 unchanged at 70; 16 also 342 but slower, 32 gave 340), ~20 % more time again.
+#: Tried and not kept: wider beams (61/72), wip / pip / lw changes, fillprob, padding or trimming the
+#: silence around the speech, voting over dither seeds or settings (the errors are systematic). Note that
+#: ``cmn``, ``remove_noise`` and the other front-end keys given in Config are overridden by the model's
+#: feat.params (it already says ``-cmn batch``): "batch CMN" tried before changed nothing for that reason.
+#: Also tried for the last misses ("shelf" / "home" heard as "table" by en-029 / en-gb-x-rp), on the
+#: bench's set (seed 0) and two held-out sets (seeds 3, 4; 216 utterances, 205 exact then): when only the
+#: second pass gave a sentence, force-aligning the sentences one word away from it and taking the best
+#: score - worse (188 of 216; the alignment score favours some words whatever was said) and ~200 ms more;
+#: JSGF weights on the location words by their length (exp(-a * phones)) - 206 (a = 0.3) and 204 (a = 1.0)
+#: of 216, within noise. Neither kept.
+#: Then, on seeds 0-4 (360 utterances, 336 exact at the time; by speed 111 / 114 / 111 of 120 at
+#: 130 / 175 / 220 wpm, so the misses are *not* mostly fast speech):
+#: - slowing the audio down before decoding, pitch kept (sox ``tempo -s``, WSOLA), so that each phone
+#:   gets more than the HMM's 3 frames: tempo 0.8 -> 321, 0.65 -> 321; at 220 wpm alone 110 and 112 of
+#:   120 against 111 - no gain even where it should help, so no in-process stretcher was written;
+#: - a higher frame rate: ``frate`` 125 -> 330, 150 -> 319, 125 with ``wlen`` 0.02 -> 323;
+#: - vocal-tract-length warping (``warp_type`` inverse_linear): 0.9 -> 327, 1.1 -> 335 for every utterance;
+#:   per utterance, the best-scored of 3 warps (0.95 / 1 / 1.05) -> 340 and of 7 (0.85..1.15) -> 341, for 3
+#:   to 7 decodings - too slow for +1 %;
+#: - noise removal off (a feat.params copy): 338-341 over three dither seeds, against 337-340 with it on,
+#:   before step 2; with step 2, keeping it on is better (347 against 339);
+#: - a second-pass ``silprob`` of 1e-4 / 1e-6 / 1e-8 / 1e-14: 336 / 337 / 339 / 339 (1e-10: 339);
+#: - ``varfloor`` 1e-3 / 1e-2, ``mixwfloor`` 1e-4: no change at all.
 POCKETSPHINX_FIRST_PASS = {"topn": 12}
 POCKETSPHINX_SECOND_PASS = {"silprob": 1e-10, "topn": 12}
 #: A one-word grammar: decoding against it is the cheapest way to run the utterance through the decoder's
