@@ -197,7 +197,9 @@ class MicrophoneVoiceInput:
         from servicebot.hri.speech_in import ListeningGate, microphone_frames
 
         self.gate = gate if gate is not None else ListeningGate()
-        self._frames = frames or microphone_frames
+        # The gate is checked as audio arrives (see microphone_frames): words the robot says while the reader
+        # is busy decoding must not be heard once the gate reopens.
+        self._frames = frames or (lambda: microphone_frames(gate=self.gate))
         self._decode = _Decoder(language, backend, vosk_model, recognizer)
         self._lock = threading.Lock()
         self._open: Listening | None = None
