@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 from py_trees.common import Status
 
@@ -9,25 +11,58 @@ from servicebot.behaviors.base import MissionBehaviour, Param
 from servicebot.behaviors.registry import register
 
 
+#: espeak-ng says about 15 characters a second at its default rate: no sentence takes less than half that.
+MIN_SECONDS_PER_CHARACTER = 0.033
+SYNTHESIS_TIMEOUT_S = 10.0  # wall seconds a tick may wait for the speech worker (it normally is long done)
+
+
+@dataclass
+class Speech:
+    """A sentence the robot started saying at sim time ``started`` (``utterance``: the speaker's handle, or
+    None without a speaker)."""
+
+    text: str
+    started: float
+    utterance: Any = None
+
+    def finished(self, now: float) -> bool:
+        """Whether the robot has finished saying it at sim time ``now``: the audio lasts ``utterance.seconds``
+        of sim time. Judged on the sim clock alone, so that the same seed gives the same mission however
+        fast the speech worker runs: before the shortest time the sentence could take the worker is not
+        asked, after it the tick waits for the worker if it is still writing (tens of ms, rarely)."""
+        if self.utterance is None:
+            return True
+        if now - self.started < MIN_SECONDS_PER_CHARACTER * len(self.text):
+            return False
+        if not self.utterance.done.wait(SYNTHESIS_TIMEOUT_S) or self.utterance.error:
+            return True  # a failed or stuck speaker must not hang the mission (Say reports the error)
+        return now - self.started >= self.utterance.seconds
+
+
+def start_speaking(behaviour: MissionBehaviour, text: str) -> Speech:
+    """Queue a sentence (returns at once); the event goes into the report and the recording."""
+    behaviour.event("say", text=text)
+    speaker = behaviour.context.services.get("speaker")
+    return Speech(text, behaviour.context.now, speaker.say(text) if speaker is not None else None)
+
+
 @register
 class Say(MissionBehaviour):
-    """Speak a sentence. Succeeds when the speaker has finished it (or at once with wait: false)."""
+    """Speak a sentence. Succeeds when it has been said, in sim time (at once with wait: false)."""
 
     NAME = "say"
     PARAMS = {"text": Param(str, help="what to say"), "wait": Param(bool, default=True)}
 
     def initialise(self) -> None:
-        speaker = self.context.services.get("speaker")
-        text = self.params["text"]
-        self.event("say", text=text)
-        self._utterance = speaker.say(text) if speaker is not None else None
+        self._speech = start_speaking(self, self.params["text"])
 
     def update(self) -> Status:
-        if self._utterance is None or not self.params["wait"]:
+        if not self.params["wait"]:
             return Status.SUCCESS
-        if getattr(self._utterance, "error", None):
-            return self.fail(f"speech failed: {self._utterance.error}")
-        return Status.SUCCESS if self._utterance.done.is_set() else Status.RUNNING
+        if not self._speech.finished(self.context.now):
+            return Status.RUNNING
+        error = getattr(self._speech.utterance, "error", None)
+        return self.fail(f"speech failed: {error}") if error else Status.SUCCESS
 
 
 @register

@@ -38,6 +38,7 @@ import py_trees
 from py_trees.common import Status
 
 from servicebot.behaviors.base import MissionBehaviour, Param
+from servicebot.behaviors.basic import Speech, start_speaking
 from servicebot.behaviors.registry import register
 from servicebot.errors import UserError
 from servicebot.hri.commands import Intent, confirmation, confirmation_from_gesture, describe
@@ -55,15 +56,13 @@ class HriBehaviour(MissionBehaviour):
         self._pending_failure: tuple[str, Any] | None = None
 
     # --- speaking -------------------------------------------------------------------------------
-    def say(self, text: str):
+    def say(self, text: str) -> Speech:
         """Queue a sentence (returns at once); the event goes into the report and the recording."""
-        self.event("say", text=text)
-        speaker = self.context.services.get("speaker")
-        return speaker.say(text) if speaker is not None else None
+        return start_speaking(self, text)
 
-    @staticmethod
-    def spoken(utterance) -> bool:
-        return utterance is None or utterance.done.is_set()
+    def spoken(self, speech: Speech | None) -> bool:
+        """Whether the robot has finished saying it (in sim time, see :class:`basic.Speech`)."""
+        return speech is None or speech.finished(self.context.now)
 
     def fail_saying(self, text: str, reason: str) -> Status:
         """Say ``text``, then (on a later tick, once it is spoken) fail with ``reason``."""

@@ -18,6 +18,7 @@ import pytest
 import yaml
 from py_trees.common import Status
 
+from servicebot.behaviors.basic import MIN_SECONDS_PER_CHARACTER
 from servicebot.behaviors.context import MissionContext
 from servicebot.behaviors.hri import ConfirmCommand, Listen, RunIntent, WaitForGesture, intent_values
 from servicebot.behaviors.runner import MissionRunner, RunOptions
@@ -95,6 +96,11 @@ def recognizer(language):
     from servicebot.hri.speech_in import PocketsphinxRecognizer
 
     return PocketsphinxRecognizer(language)
+
+
+def speaking_time(text: str) -> float:
+    """Sim seconds a FakeSpeaker sentence takes (its audio has no length: the shortest a sentence can take)."""
+    return MIN_SECONDS_PER_CHARACTER * len(text)
 
 
 def make_context(house, voice=None, robot=None, speaker=None, **services):
@@ -193,6 +199,10 @@ def test_not_understood_is_answered_by_voice_then_fails(house, language):
     assert listen.status == Status.RUNNING and speaker.said == ["Sorry, I did not understand."]
     speaker.release()
     tree.tick()
+    # Written, but saying it takes sim time (at least ~0.03 s a character): still speaking.
+    assert listen.status == Status.RUNNING
+    clock.t += 1.0
+    tree.tick()
     assert listen.status == Status.FAILURE
     assert context.last_failure.endswith("not understood: 'make me a sandwich'")
     assert blackboard("intent") is None
@@ -202,8 +212,9 @@ def test_listen_timeout_counts_waiting_not_decoding(tmp_path, house, language):
     # Nothing more to hear: the timeout passes in sim time and the robot says so.
     context, clock = make_context(house, ScriptedVoiceInput([], language))
     assert run_tree(Listen(context, timeout=2.0), clock, dt=0.1) == Status.FAILURE
-    assert 2.0 <= clock.t <= 2.3
     assert context.services["speaker"].said == ["I did not hear a command."]
+    # The timeout, then the time it takes to say why (sim time: the fake speaker's shortest).
+    assert 2.0 + speaking_time("I did not hear a command.") <= clock.t <= 2.3 + speaking_time("I did not hear a command.")
     assert "nothing heard within 2 s" in context.last_failure
 
     # A slow recognizer: 4 s of sim time pass while it decodes, yet a 0.5 s timeout does not fire.
@@ -272,8 +283,11 @@ def test_confirm_by_a_spoken_yes_wav(tmp_path, house, language, recognizer):
 def test_confirm_without_an_answer_times_out_with_a_spoken_reason(house, language):
     context, clock = make_context(house, ScriptedVoiceInput([], language))
     assert confirm_after(context, clock, Intent("stop"), timeout=3.0) == Status.FAILURE
-    assert 3.0 <= clock.t <= 3.2
-    assert context.services["speaker"].said[-1] == "I did not get an answer, so I will not do it."
+    said = context.services["speaker"].said
+    assert said[-1] == "I did not get an answer, so I will not do it."
+    # The question is said first, then the timeout runs, then the reason is said.
+    spoken = speaking_time(said[0]) + speaking_time(said[-1])
+    assert 3.0 + spoken <= clock.t <= 3.2 + spoken
     assert "no confirmation within 3 s" in context.last_failure
 
 
@@ -407,7 +421,7 @@ def test_run_intent_builds_the_matching_task_and_ticks_it(tmp_path, house):
     status = run_tree(behaviour, clock, dt=0.1, on_tick=lambda _: tips.append(behaviour.tip().name))
     assert status == Status.SUCCESS, context.last_failure
     assert context.services["speaker"].said == ["Going to the kitchen"]  # the intent's location, not the default
-    assert 0.5 <= clock.t <= 0.8
+    assert 0.5 + speaking_time("Going to the kitchen") <= clock.t <= 0.8 + speaking_time("Going to the kitchen")
     assert "Wait(0.5)" in tips  # the status line / recording see the subtree's running behaviour
     assert "Going to the kitchen" not in py_trees.display.unicode_tree(behaviour)  # names, not texts
     assert "Wait" in py_trees.display.unicode_tree(behaviour)

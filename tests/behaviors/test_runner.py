@@ -64,3 +64,43 @@ def test_time_limit_is_a_reported_failure(tmp_path, house):
     report = MissionRunner(load_task(path, house), Scenario(house, seed=0),
                            RunOptions(run_dir=tmp_path / "run", time_limit=2, speak=False)).run()
     assert not report.success and "time limit" in report.failure and "Wait" in report.failure
+
+
+def test_same_seed_same_mission_however_slow_the_speech_worker(tmp_path, house):
+    # The robot speaks while it backs up and turns its head; the second run's speaker takes 0.4 s of wall
+    # time longer for every sentence. Speaking lasts the audio's length in sim time, so both runs must
+    # give the very same events at the very same sim times.
+    import threading
+
+    from servicebot.hri.speech_out import EspeakSpeaker
+
+    class SlowSpeaker(EspeakSpeaker):
+        def say(self, text):
+            utterance = super().say(text)
+            done, utterance.done = utterance.done, threading.Event()
+            threading.Thread(target=lambda: (done.wait(30), threading.Event().wait(0.4), utterance.done.set()),
+                             daemon=True).start()
+            return utterance
+
+    path = tmp_path / "task.yaml"
+    path.write_text(textwrap.dedent("""
+        task: talk_and_move
+        root:
+          sequence:
+            - say: {text: "I will back up a little and look around"}
+            - back_up: {distance: 0.3}
+            - say: {text: "Done"}
+            - move_head: {pan: 0.5}
+        """))
+    task = load_task(path, house)
+    runs = []
+    for n, speaker in enumerate((None, SlowSpeaker(tmp_path / "slow", play=False))):
+        options = RunOptions(run_dir=tmp_path / f"run{n}", time_limit=30, status_line=False)
+        if speaker is not None:
+            options.services["speaker"] = speaker
+        report = MissionRunner(task, Scenario(house, seed=4), options).run()
+        assert report.success, report.failure
+        runs.append([(e["t"], e["kind"], e.get("text")) for e in report.events if e["kind"] != "end"])
+    assert runs[0] == runs[1]
+    says = [t for t, kind, _ in runs[0] if kind == "say"]
+    assert says[1] - says[0] > 2.0  # the first sentence (about 2.5 s of audio) was said before backing up
