@@ -52,11 +52,13 @@ from servicebot.skills.kinematics import arm_chain, load_robot
 from servicebot.skills.trajectory import plan_joint_trajectory
 
 GRIP_FORCE = 2.0            # N m per finger motor: ~25 N squeeze at the grip centre
-#: rad: a finger stalled this far short of fully closed holds something. Measured: closing on nothing the
-#: finger reaches -0.300 (GRIPPER_CLOSED) within 0.25 s; on a drink gripped through its axis it stalls at
-#: -0.07, and on a drink gripped off its axis, at the fingertips, it creeps to -0.19 while the drink is
-#: still lifted (so 0.12, i.e. -0.18, called a held drink dropped).
-CONTACT_MARGIN = 0.05
+#: rad: a finger stalled this far short of fully closed holds something; only fully closed is empty.
+#: Measured: closing on nothing the finger reaches -0.300 (GRIPPER_CLOSED) within 0.25 s, and a dropped
+#: object lets it snap there. Held objects stall it anywhere short of that: a drink gripped through its
+#: axis at -0.07, one gripped at the fingertips creeps to -0.19 while lifted, and an apple squeezed
+#: towards the fingertips while the base drives creeps to -0.25 with the fingers still touching it (a
+#: margin of 0.12, then 0.05, called those drops).
+CONTACT_MARGIN = 0.015
 JOINT_SPEED = 1.0           # rad/s, gross motions
 JOINT_ACCELERATION = 2.0    # rad/s^2
 LINE_SPEED = 0.3            # rad/s in joint space along Cartesian lines (about 5 cm/s at the hand)

@@ -88,6 +88,18 @@ def test_run_fetch_drink_works(tmp_path):
 
 
 @pytest.mark.sim
+def test_command_robot_take_the_pringles_to_the_table_works(tmp_path):
+    """The README's spoken-command example, typed: understood, confirmed, carried out, judged by ground truth."""
+    result = servicebot("command", "robot take the pringles to the table", "--json", timeout=900)
+    report = json.loads(result.stdout)
+    assert report["task"] == "serve_command"
+    assert report["success"] and result.returncode == 0, (report["failure"], result.stderr[-2000:])
+    assert [e["text"] for e in report["events"] if e["kind"] == "heard"][:2] == \
+        ["robot take the pringles to the table", "yes"]
+    assert any(e["kind"] == "placed" and e["object"] == "pringles" for e in report["events"])
+
+
+@pytest.mark.sim
 def test_bench_sim_prints_its_figures():
     result = servicebot("bench", "sim", "--json", "--quick")
     assert result.returncode == 0, result.stderr
