@@ -45,7 +45,7 @@ class Recorder:
         self.world = world
         self.stream = rr.RecordingStream("servicebot")
         self.stream.save(str(self.path))
-        self._last_tree = ""
+        self._last_tree: tuple = ()
         self._last_joints = -1.0
         self._last_scan = -1.0
         self._poses: dict[str, tuple[list[int], list[list[float]]]] = {}  # entity -> (colour, rows t, x, y, yaw)
@@ -81,10 +81,11 @@ class Recorder:
     def log_tick(self, root: py_trees.behaviour.Behaviour, t: float, truth_pose: np.ndarray | None = None,
                  estimate: np.ndarray | None = None) -> None:
         self._time(t)
-        tree = py_trees.display.unicode_tree(root, show_status=True)
-        if tree != self._last_tree:
-            self._last_tree = tree
-            self.stream.log("tree", rr.TextDocument(tree))
+        # The drawing only changes with a status (or a feedback message): compare those, draw on a change.
+        signature = tuple((node.status, node.feedback_message) for node in root.iterate())
+        if signature != self._last_tree:
+            self._last_tree = signature
+            self.stream.log("tree", rr.TextDocument(py_trees.display.unicode_tree(root, show_status=True)))
         truth_pose = self.world.robot.base_pose() if truth_pose is None else truth_pose
         self.log_pose("world/robot/truth", truth_pose, [40, 180, 60])
         if estimate is not None:

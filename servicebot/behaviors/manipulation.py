@@ -69,6 +69,7 @@ HIGH_SURFACE_MARGIN = 0.02  # m: a surface this close below the prepare pose's h
 PLACE_SPEED = 0.4           # rad/s: arm moves with an object in the hand (slower: less swing)
 SETTLE_BEFORE_LOWERING = 0.8  # s
 COMPENSATE_DAMPING = True
+MODEL_EVERY = 4             # physics steps between evaluations of the arms' G(q) and M(q) (60 Hz)
 
 
 class ManipulationFailure(Exception):
@@ -88,6 +89,8 @@ class ArmDriver:
         self.gains = ComputedTorqueGains.from_yaml()
         self.controllers: dict[str, ArmController] = {}
         self._state_index: dict[str, list[int]] | None = None  # arm joints' places in the joint state
+        self._model: dict | None = None  # the last G(q), M(q) per arm, and how many steps ago
+        self._model_age = 0
         self._remove = robot.on_physics_step(self._step)
 
     def close(self) -> None:
@@ -147,7 +150,13 @@ class ArmDriver:
         if self._state_index is None:
             index = {n: i for i, n in enumerate(state.names)}
             self._state_index = {side: [index[n] for n in ARM_JOINTS[side]] for side in ARM_JOINTS}
-        model = self.robot.arms_dynamics(tuple(self.controllers))
+        # The model terms change with the pose only: at the arms' speeds (<= 1 rad/s) they move less than
+        # 0.02 rad between evaluations at 60 Hz, which the PID absorbs; the torque loop stays at 240 Hz.
+        sides = tuple(self.controllers)
+        if self._model is None or self._model_age >= MODEL_EVERY or tuple(self._model) != sides:
+            self._model, self._model_age = self.robot.arms_dynamics(sides), 0
+        self._model_age += 1
+        model = self._model
         for side, ctrl in self.controllers.items():
             idx = self._state_index[side]
             gravity, mass = model[side]

@@ -234,6 +234,12 @@ class NavigateTo(MissionBehaviour):
     def goal_label(self) -> str:
         return self.params["location"]
 
+    def setup(self, **kwargs) -> None:
+        """Before the mission: build the localizer and the navigator (the map, its inflation, the compiled
+        planner), so that the first tick of the drive does not stall for it (~0.3 s)."""
+        if self.context.robot is not None and hasattr(self.context.robot, "scan"):
+            navigator_service(self.context)
+
     def initialise(self) -> None:
         ctx = self.context
         self.service = localization_service(ctx)
