@@ -8,7 +8,7 @@ Registered: ``grasp {object, arm: auto|left|right}``, ``place_on {place | locati
 All three drive the arms through one mission service, ``arms`` (:class:`ArmDriver`, made on first use):
 a 240 Hz computed-torque PID per arm (servicebot.skills.arm_control) run on every physics step through
 ``RobotInterface.on_physics_step``, fed with the measured joints and the arm's own model (gravity torques
-and mass matrix). Behaviours tick at 20 Hz and only hand the driver trajectories and wait for them; the grasp, place,
+and mass matrix, evaluated for both arms at once at 60 Hz). Behaviours tick at 20 Hz and only hand the driver trajectories and wait for them; the grasp, place,
 carry and hand-over searches (many IK solves) run one solve per tick (``grasp_planning.*_steps``), so
 no tick stalls the tree.
 Once an arm has been commanded it stays under torque control for the rest of the mission (holding its
