@@ -25,8 +25,8 @@ def handle_scenarios(args: argparse.Namespace) -> int:
         print(f"{summary['ok']}/{summary['scenarios']} scenarios as expected ({100 * summary['success_rate']:.0f} %) "
               f"in {summary['wall_time_s']} s wall "
               f"{'with ' + str(args.jobs) + ' jobs' if args.ray is None else 'on Ray (' + str(summary['jobs']) + ' CPUs)'}; "
-              f"median mission "
-              f"{summary['median_sim_time_s']} s sim time")
+              f"median successful mission "
+              f"{summary['median_sim_time_s'] if summary['median_sim_time_s'] is not None else 'n/a'} s sim time")
         for cause, count in sorted(summary["failures_by_cause"].items(), key=lambda kv: -kv[1]):
             print(f"  {count} x {cause}")
         for result in summary["results"]:

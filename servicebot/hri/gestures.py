@@ -37,6 +37,7 @@ Inputs: image files, video files, a webcam and numpy RGB frames (the robot's hea
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -48,6 +49,7 @@ from typing import Iterator
 import numpy as np
 
 from servicebot.errors import UserError
+from servicebot.quiet import quiet_c_output
 
 GESTURES = ("thumbs_up", "thumbs_down", "open_palm", "fist", "pointing", "victory", "none")
 WRIST = 0
@@ -316,11 +318,15 @@ class GestureRecognizer:
         if hand_model_complexity not in (0, 1):
             raise ValueError("hand_model_complexity: 0 (lite) or 1 (full) are bundled with MediaPipe")
         solutions = load_mediapipe()
-        self.hands = solutions.hands.Hands(static_image_mode=not video, max_num_hands=max_hands,
-                                           model_complexity=hand_model_complexity,
-                                           min_detection_confidence=min_detection_confidence)
-        # model_complexity 1 is the pose model MediaPipe bundles; 0 and 2 would be downloaded.
-        self.pose = solutions.pose.Pose(static_image_mode=not video, model_complexity=1) if pose else None
+        # MediaPipe's C++ side logs its start-up and first inference (TFLite delegate, feedback tensors)
+        # straight to fd 2, whatever GLOG_minloglevel says: silenced then, as a user has no use for it.
+        with quiet_c_output():
+            self.hands = solutions.hands.Hands(static_image_mode=not video, max_num_hands=max_hands,
+                                               model_complexity=hand_model_complexity,
+                                               min_detection_confidence=min_detection_confidence)
+            # model_complexity 1 is the pose model MediaPipe bundles; 0 and 2 would be downloaded.
+            self.pose = solutions.pose.Pose(static_image_mode=not video, model_complexity=1) if pose else None
+        self._first_hands = self._first_pose = True
         self.max_hands = max_hands
         self.redetect_after = redetect_after if video else 0
         self._idle_tracked = 0  # frames in a row with max_hands tracked hands and no gesture
@@ -342,7 +348,9 @@ class GestureRecognizer:
         height, width = frame.shape[:2]
         scale = np.array([width, height, width], dtype=float)  # normalized -> pixels, z like x
         start = time.perf_counter()
-        found = self.hands.process(frame)
+        with quiet_c_output() if self._first_hands else contextlib.nullcontext():
+            found = self.hands.process(frame)
+        self._first_hands = False
         hands = []
         for landmarks, handed in zip(found.multi_hand_landmarks or [], found.multi_handedness or []):
             normalized = np.array([[q.x, q.y, q.z] for q in landmarks.landmark])
@@ -354,10 +362,13 @@ class GestureRecognizer:
             self._idle_tracked = self._idle_tracked + 1 if idle else 0
             if self._idle_tracked >= self.redetect_after:
                 self.hands.reset()  # the next frame runs the palm detector on the whole frame
+                self._first_hands = True  # ... and MediaPipe logs its graph's start again
                 self._idle_tracked = 0
         persons, body_gesture = 0, None
         if self.pose is not None and pose:
-            body = self.pose.process(frame)
+            with quiet_c_output() if self._first_pose else contextlib.nullcontext():
+                body = self.pose.process(frame)
+            self._first_pose = False
             if body.pose_landmarks is not None:
                 persons = 1
                 marks = body.pose_landmarks.landmark
