@@ -11,9 +11,16 @@ from servicebot.behaviors.base import MissionBehaviour, Param
 from servicebot.behaviors.registry import register
 
 
-#: espeak-ng says about 15 characters a second at its default rate: no sentence takes less than half that.
-MIN_SECONDS_PER_CHARACTER = 0.033
+#: espeak-ng at the speaker's 160 words a minute says about 15 characters a second (measured: 14.6-15.2
+#: on the missions' sentences). A sentence takes that long in sim time: its real WAV length varies by some
+#: milliseconds from one synthesis to the next, which would shift the ticks and so the whole mission.
+CHARACTERS_PER_SECOND = 15.0
 SYNTHESIS_TIMEOUT_S = 10.0  # wall seconds a tick may wait for the speech worker (it normally is long done)
+
+
+def speaking_seconds(text: str) -> float:
+    """Sim seconds the robot takes to say ``text``."""
+    return len(text) / CHARACTERS_PER_SECOND
 
 
 @dataclass
@@ -26,17 +33,16 @@ class Speech:
     utterance: Any = None
 
     def finished(self, now: float) -> bool:
-        """Whether the robot has finished saying it at sim time ``now``: the audio lasts ``utterance.seconds``
-        of sim time. Judged on the sim clock alone, so that the same seed gives the same mission however
-        fast the speech worker runs: before the shortest time the sentence could take the worker is not
-        asked, after it the tick waits for the worker if it is still writing (tens of ms, rarely)."""
+        """Whether the robot has finished saying it at sim time ``now`` (:func:`speaking_seconds` after it
+        started). Judged on the sim clock alone, so that the same seed gives the same mission however fast
+        the speech worker runs; once that time has passed, the tick waits for the worker if it is still
+        writing the sentence (tens of ms, rarely)."""
         if self.utterance is None:
             return True
-        if now - self.started < MIN_SECONDS_PER_CHARACTER * len(self.text):
+        if now - self.started < speaking_seconds(self.text):
             return False
-        if not self.utterance.done.wait(SYNTHESIS_TIMEOUT_S) or self.utterance.error:
-            return True  # a failed or stuck speaker must not hang the mission (Say reports the error)
-        return now - self.started >= self.utterance.seconds
+        self.utterance.done.wait(SYNTHESIS_TIMEOUT_S)  # a failed or stuck speaker must not hang the mission
+        return True
 
 
 def start_speaking(behaviour: MissionBehaviour, text: str) -> Speech:

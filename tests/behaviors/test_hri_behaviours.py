@@ -18,7 +18,7 @@ import pytest
 import yaml
 from py_trees.common import Status
 
-from servicebot.behaviors.basic import MIN_SECONDS_PER_CHARACTER
+from servicebot.behaviors.basic import speaking_seconds
 from servicebot.behaviors.context import MissionContext
 from servicebot.behaviors.hri import ConfirmCommand, Listen, RunIntent, WaitForGesture, intent_values
 from servicebot.behaviors.runner import MissionRunner, RunOptions
@@ -99,8 +99,8 @@ def recognizer(language):
 
 
 def speaking_time(text: str) -> float:
-    """Sim seconds a FakeSpeaker sentence takes (its audio has no length: the shortest a sentence can take)."""
-    return MIN_SECONDS_PER_CHARACTER * len(text)
+    """Sim seconds the robot takes to say a sentence."""
+    return speaking_seconds(text)
 
 
 def make_context(house, voice=None, robot=None, speaker=None, **services):
@@ -199,9 +199,9 @@ def test_not_understood_is_answered_by_voice_then_fails(house, language):
     assert listen.status == Status.RUNNING and speaker.said == ["Sorry, I did not understand."]
     speaker.release()
     tree.tick()
-    # Written, but saying it takes sim time (at least ~0.03 s a character): still speaking.
+    # Written, but saying it takes sim time (~0.07 s a character): still speaking.
     assert listen.status == Status.RUNNING
-    clock.t += 1.0
+    clock.t += 2.0
     tree.tick()
     assert listen.status == Status.FAILURE
     assert context.last_failure.endswith("not understood: 'make me a sandwich'")

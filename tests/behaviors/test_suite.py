@@ -42,3 +42,28 @@ def test_suite_runs_as_ray_tasks_on_a_local_instance(tmp_path, monkeypatch):
     check_summary(summary)
     assert summary["jobs"] >= 1  # the local instance's CPUs
     assert all(r["report"] is None or (tmp_path / r["report"]).is_file() for r in summary["results"])
+
+
+def test_a_scenario_gives_the_same_mission_again_in_the_same_worker(tmp_path, monkeypatch):
+    # A worker runs many scenarios one after another: nothing a mission leaves behind (caches, the speech
+    # engine, the blackboard) may change the next one. Events must match exactly, sim times included.
+    import json
+    from pathlib import Path
+
+    from servicebot.behaviors.suite import run_one
+
+    tasks = Path(__file__).resolve().parents[2] / "tasks"
+    for name, location, seed in (("a.yaml", "kitchen", 100), ("b.yaml", "table", 101)):
+        (tmp_path / name).write_text(f"task: {tasks / 'go_to.yaml'}\nparams: {{location: {location}}}\nseed: {seed}\n"
+                                     "robot: {start: home, noise: [0.1, 0.1, 5]}\ntime_limit: 120\n")
+    monkeypatch.chdir(tmp_path)
+
+    def events(name):
+        result = run_one(str(tmp_path / name))
+        assert result.ok, result.failure
+        return [{k: v for k, v in e.items() if k != "slowest_tick"}
+                for e in json.loads(Path(result.report).read_text())["events"]]
+
+    first = events("a.yaml")
+    events("b.yaml")
+    assert events("a.yaml") == first
