@@ -8,9 +8,10 @@ Registered: ``grasp {object, arm: auto|left|right}``, ``place_on {place | locati
 All three drive the arms through one mission service, ``arms`` (:class:`ArmDriver`, made on first use):
 a 240 Hz computed-torque PID per arm (servicebot.skills.arm_control) run on every physics step through
 ``RobotInterface.on_physics_step``, fed with the measured joints and the arm's own model (gravity torques
-and mass matrix, evaluated for both arms at once at 60 Hz). Behaviours tick at 20 Hz and only hand the driver trajectories and wait for them; the grasp, place,
-carry and hand-over searches (many IK solves) run one solve per tick (``grasp_planning.*_steps``), so
-no tick stalls the tree.
+and mass matrix, evaluated for both arms at once at 60 Hz). Behaviours tick at 20 Hz and only hand the
+driver trajectories and wait for them; the grasp, place, carry and hand-over searches (many IK solves)
+are spread over ticks (``grasp_planning.*_steps``, a few IK attempts per tick), so no tick stalls the
+tree.
 Once an arm has been commanded it stays under torque control for the rest of the mission (holding its
 last set-point), so a held object stays held while the base drives.
 
@@ -312,7 +313,7 @@ class Grasp(ScriptedBehaviour):
         yield from self.pause(0.3)
         yield from self.wait_for(lambda: abs(arms.grip_opening(side)[1]) < 0.05, 2.0, "closing the gripper")
         yield from self.pause(0.2)
-        if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
+        if not hand_holds(robot, side):
             robot.gripper(side, GRIPPER_OPEN, GRIP_FORCE)
             yield from self.pause(0.4)
             yield from self.move(arms, side, arms.follow_path(side, plan.approach_path[::-1]), "backing off", 0.1)
@@ -322,7 +323,7 @@ class Grasp(ScriptedBehaviour):
         yield from self.move(arms, side, arms.follow_path(side, plan.lift_path), "the lift", 0.08)
         held_since = self.context.now
         while self.context.now - held_since < self.params["hold_seconds"]:
-            if arms.grip_opening(side)[0] < GRIPPER_CLOSED + CONTACT_MARGIN:
+            if not hand_holds(robot, side):
                 raise ManipulationFailure(f"the {name} slipped out of the {side} gripper")
             yield
         self.bb_write(HELD_KEY, {"object": name, "arm": side, "kind": plan.kind, "height": height,
@@ -543,10 +544,15 @@ class Carry(ScriptedBehaviour):
             raise ManipulationFailure(f"the {held['object']} was dropped on the way")
 
 
+def hand_holds(robot, side: str) -> bool:
+    """The hand holds something: its fingers stalled short of fully closed (the finger joint, no ground
+    truth; see CONTACT_MARGIN)."""
+    return robot.joints.as_dict()[GRIPPER_JOINT[side]] >= GRIPPER_CLOSED + CONTACT_MARGIN
+
+
 def still_holding(context, held: dict) -> bool:
-    """The grasping hand still holds the object: its fingers stalled on it rather than closing fully (the
-    finger joint, no ground truth)."""
-    return context.robot.joints.as_dict()[GRIPPER_JOINT[held["arm"]]] >= GRIPPER_CLOSED + CONTACT_MARGIN
+    """The hand that grasped ``held`` still holds it."""
+    return hand_holds(context.robot, held["arm"])
 
 
 @register

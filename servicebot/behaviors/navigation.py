@@ -29,6 +29,7 @@ import numpy as np
 from py_trees.common import Status
 
 from servicebot.behaviors.base import MissionBehaviour, Param
+from servicebot.behaviors.basic import start_speaking
 from servicebot.behaviors.registry import register
 from servicebot.skills.localizer import GLOBAL, IDLE, Localizer, LocalizerConfig
 from servicebot.skills.particle_filter import ParticleFilterConfig
@@ -340,10 +341,7 @@ class NavigateTo(MissionBehaviour):
         text = (f"I cannot get to the {self.goal_label()}: the way seems blocked. Could someone please clear the "
                 f"way? I will try again in {wait:g} seconds.")
         self.event("asked_for_help", goal=self.goal_label(), reason=reason)
-        self.event("say", text=text)
-        speaker = self.context.services.get("speaker")
-        if speaker is not None:
-            speaker.say(text)
+        start_speaking(self, text)
         self._phase, self._phase_deadline = WAIT_FOR_HELP, now + wait
         self._deadline = max(self._deadline, self._phase_deadline + 60.0)  # the wait does not eat the last try
         return Status.RUNNING
